@@ -70,14 +70,26 @@ impl std::fmt::Display for Source {
     }
 }
 
+/// How a row's run value is judged against its reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Judged {
+    /// |run - reference| / |reference| <= tolerance.
+    Close,
+    /// run <= reference (a bound the physics sets, e.g. no particle faster than the jet).
+    AtMost,
+    /// run > reference (strictly: e.g. a void fraction above 0).
+    Above,
+}
+
 #[derive(Debug, Clone)]
 pub struct Row {
     pub quantity: String,
     pub unit: String,
     pub run: f64,
     pub reference: f64,
-    /// Relative tolerance on |run - reference| / |reference|.
+    /// Relative tolerance on |run - reference| / |reference| (rows judged `Close`).
     pub tolerance: f64,
+    pub judged: Judged,
     pub tests: Tests,
     pub source: Source,
     /// Why the tolerance is what it is.
@@ -90,7 +102,17 @@ impl Row {
     // one argument per column of the printed row
     #[allow(clippy::too_many_arguments)]
     pub fn new(quantity: impl Into<String>, unit: &str, run: f64, reference: f64, tolerance: f64, tests: Tests, source: Source, why: impl Into<String>) -> Row {
-        Row { quantity: quantity.into(), unit: unit.into(), run, reference, tolerance, tests, source, why: why.into(), not_evaluated: None }
+        Row { quantity: quantity.into(), unit: unit.into(), run, reference, tolerance, judged: Judged::Close, tests, source, why: why.into(), not_evaluated: None }
+    }
+
+    /// A row that passes when `run <= bound` (NaN never passes); `why` says where the bound comes from.
+    pub fn at_most(quantity: impl Into<String>, unit: &str, run: f64, bound: f64, tests: Tests, source: Source, why: impl Into<String>) -> Row {
+        Row { judged: Judged::AtMost, ..Row::new(quantity, unit, run, bound, 0.0, tests, source, why) }
+    }
+
+    /// A row that passes when `run > bound` (NaN never passes).
+    pub fn above(quantity: impl Into<String>, unit: &str, run: f64, bound: f64, tests: Tests, source: Source, why: impl Into<String>) -> Row {
+        Row { judged: Judged::Above, ..Row::new(quantity, unit, run, bound, 0.0, tests, source, why) }
     }
 
     /// This row cannot be answered by the run, for `reason`.
@@ -99,16 +121,40 @@ impl Row {
         self
     }
 
+    /// The relative error of a `Close` row; for a bound, 0 when it holds and infinity when not
+    /// (a bound has no scale to be off by).
     pub fn rel_error(&self) -> f64 {
         if self.not_evaluated.is_some() {
             return f64::NAN;
         }
-        (self.run - self.reference).abs() / self.reference.abs()
+        match self.judged {
+            Judged::Close => (self.run - self.reference).abs() / self.reference.abs(),
+            Judged::AtMost | Judged::Above => {
+                if self.bound_holds() {
+                    0.0
+                } else {
+                    f64::INFINITY
+                }
+            }
+        }
     }
 
-    /// An evaluated row passes when its error is within the tolerance (NaN never passes).
+    fn bound_holds(&self) -> bool {
+        match self.judged {
+            Judged::Close => false,
+            Judged::AtMost => self.run <= self.reference,
+            Judged::Above => self.run > self.reference,
+        }
+    }
+
+    /// An evaluated row passes when its error is within the tolerance, or its bound holds (NaN
+    /// never passes).
     pub fn passed(&self) -> bool {
-        self.not_evaluated.is_some() || self.rel_error() <= self.tolerance
+        self.not_evaluated.is_some()
+            || match self.judged {
+                Judged::Close => self.rel_error() <= self.tolerance,
+                Judged::AtMost | Judged::Above => self.bound_holds(),
+            }
     }
 }
 
@@ -126,19 +172,25 @@ impl std::fmt::Display for Verdict {
         let w = labels.iter().map(|l| l.chars().count()).max().unwrap_or(8).max(8);
         writeln!(f, "  {:>2}  {:<w$} {:>13} {:>13} {:>9} {:>6}  {:<6}  tests", "#", "quantity", "run", "reference", "error", "tol", "result")?;
         for (i, (r, label)) in self.rows.iter().zip(&labels).enumerate() {
-            let (err, result) = match r.not_evaluated {
-                Some(_) => ("-".to_string(), "n/a"),
-                None => (format!("{:.3}%", 100.0 * r.rel_error()), if r.passed() { "pass" } else { "FAIL" }),
+            let (err, result) = match (r.not_evaluated.as_ref(), r.judged) {
+                (Some(_), _) => ("-".to_string(), "n/a"),
+                (None, Judged::Close) => (format!("{:.3}%", 100.0 * r.rel_error()), if r.passed() { "pass" } else { "FAIL" }),
+                (None, _) => ("-".to_string(), if r.passed() { "pass" } else { "FAIL" }),
+            };
+            let tol = match r.judged {
+                Judged::Close => format!("{:.1}%", 100.0 * r.tolerance),
+                Judged::AtMost => "<= ref".to_string(),
+                Judged::Above => "> ref".to_string(),
             };
             writeln!(
                 f,
-                "  {:>2}  {:<w$} {:>13.6e} {:>13.6e} {:>9} {:>5.1}%  {:<6}  {}",
+                "  {:>2}  {:<w$} {:>13.6e} {:>13.6e} {:>9} {:>6}  {:<6}  {}",
                 i + 1,
                 label,
                 r.run,
                 r.reference,
                 err,
-                100.0 * r.tolerance,
+                tol,
                 result,
                 r.tests.label()
             )?;
@@ -214,6 +266,23 @@ mod tests {
         let none = Verdict { title: "t".into(), rows: vec![skipped], notes: vec![] };
         assert!(!none.passed());
         assert!(none.to_string().contains("overall: FAIL (no row could be evaluated)"));
+    }
+
+    #[test]
+    fn bound_rows_hold_or_fail_on_their_side_only() {
+        let src = || Source::IndependentFormula("jet".into());
+        assert!(Row::at_most("v", "m/s", 43.0, 43.5, Tests::Coupling, src(), "b").passed());
+        assert!(Row::at_most("lost", "-", 0.0, 0.0, Tests::Coupling, src(), "b").passed());
+        assert!(!Row::at_most("v", "m/s", 44.0, 43.5, Tests::Coupling, src(), "b").passed());
+        assert!(!Row::at_most("v", "m/s", f64::NAN, 43.5, Tests::Coupling, src(), "b").passed());
+        assert!(Row::above("eps", "-", 0.3, 0.0, Tests::Coupling, src(), "b").passed());
+        assert!(!Row::above("eps", "-", 0.0, 0.0, Tests::Coupling, src(), "b").passed());
+        assert!(!Row::above("eps", "-", f64::NAN, 0.0, Tests::Coupling, src(), "b").passed());
+        let failed = Row::at_most("v", "m/s", 50.0, 43.5, Tests::Coupling, src(), "b");
+        assert_eq!(failed.rel_error(), f64::INFINITY);
+        let v = Verdict { title: "t".into(), rows: vec![failed, Row::above("eps", "-", 0.3, 0.0, Tests::Coupling, src(), "b")], notes: vec![] };
+        let text = v.to_string();
+        assert!(text.contains("<= ref") && text.contains("> ref") && text.contains("FAIL") && text.ends_with("overall: FAIL"), "{text}");
     }
 
     #[test]
