@@ -87,3 +87,111 @@ pub fn trade_off(path: &Path, rows: &[crate::study::StudyRow]) -> Result<(), Str
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }
+
+/// One line of a velocity-profile figure: label, bin centres (m), values (m/s; NaN = no data).
+pub type ProfileLine = (String, Vec<f64>, Vec<f64>);
+
+const PALETTE: [RGBColor; 8] = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK, RGBColor(255, 140, 0), RGBColor(128, 0, 128)];
+
+/// Time-averaged vertical particle velocity across the bed's width, one line per variant (bins
+/// without data are gaps), with the measured peak as a horizontal line when given.
+pub fn velocity_profiles(path: &Path, title: &str, lines: &[ProfileLine], measured_peak: Option<f64>) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let finite = || lines.iter().flat_map(|l| l.2.iter().copied()).filter(|v| v.is_finite());
+    let v_max = finite().fold(measured_peak.unwrap_or(0.0), f64::max).max(0.1) * 1.15;
+    let v_min = finite().fold(0.0, f64::min) * 1.15 - 0.05 * v_max;
+    let x_min = lines.iter().flat_map(|l| l.1.first().copied()).fold(f64::INFINITY, f64::min);
+    let x_max = lines.iter().flat_map(|l| l.1.last().copied()).fold(f64::NEG_INFINITY, f64::max);
+    let (x_min, x_max) = if x_min < x_max { (x_min, x_max) } else { (0.0, 1.0) };
+    let pad = 0.02 * (x_max - x_min);
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x_min - pad..x_max + pad, v_min..v_max)
+        .map_err(|e| err(&e))?;
+    chart.configure_mesh().x_desc("x across the width [m]").y_desc("time-averaged particle v_z [m/s]").draw().map_err(|e| err(&e))?;
+    for (i, (label, x, v)) in lines.iter().enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        // one segment series per run of bins with data, so that empty bins are gaps
+        let mut runs: Vec<Vec<(f64, f64)>> = vec![vec![]];
+        for (xi, vi) in x.iter().zip(v) {
+            match (vi.is_finite(), runs.last_mut()) {
+                (true, Some(r)) => r.push((*xi, *vi)),
+                (false, Some(r)) if !r.is_empty() => runs.push(vec![]),
+                _ => {}
+            }
+        }
+        for (k, r) in runs.into_iter().filter(|r| !r.is_empty()).enumerate() {
+            let s = chart.draw_series(LineSeries::new(r.clone(), color.stroke_width(2))).map_err(|e| err(&e))?;
+            if k == 0 {
+                s.label(label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            }
+            chart.draw_series(r.into_iter().map(|p| Circle::new(p, 3, color.filled()))).map_err(|e| err(&e))?;
+        }
+    }
+    if let Some(m) = measured_peak {
+        chart
+            .draw_series(LineSeries::new(vec![(x_min - pad, m), (x_max + pad, m)], BLACK.mix(0.6).stroke_width(1)))
+            .map_err(|e| err(&e))?
+            .label(format!("measured peak {m} m/s (van Buijtenen et al.)"))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
+    }
+    chart.draw_series(LineSeries::new(vec![(x_min - pad, 0.0), (x_max + pad, 0.0)], BLACK.mix(0.25))).map_err(|e| err(&e))?;
+    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).position(SeriesLabelPosition::UpperLeft).draw().map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// Speed at which a snapshot's colour saturates, m/s.
+pub const SNAPSHOT_V_SAT: f64 = 2.0;
+
+/// Colour of a vertical velocity: blue (down) - white (at rest) - red (up), saturated at
+/// +-SNAPSHOT_V_SAT.
+pub fn vz_colour(vz: f64) -> RGBColor {
+    let s = (vz / SNAPSHOT_V_SAT).clamp(-1.0, 1.0);
+    let fade = |s: f64| (255.0 * (1.0 - s.abs())).round() as u8;
+    if s >= 0.0 {
+        RGBColor(255, fade(s), fade(s))
+    } else {
+        RGBColor(fade(s), fade(s), 255)
+    }
+}
+
+/// A snapshot of the particle distribution as a PNG picture: sphere centres projected onto the
+/// x-z plane over `x_range` x `z_range` (m), `px_per_mm` pixels per millimetre, each a disk of the
+/// sphere's 3 mm coloured by its vertical velocity (vz_colour), on grey with the walls in black.
+/// No text (plotters draws text into bitmaps only with a font library; the SVG figures carry
+/// the labels): the file name carries the time.
+pub fn particle_snapshot(path: &Path, x: &[[f64; 3]], v: &[[f64; 3]], x_range: (f64, f64), z_range: (f64, f64), px_per_mm: f64) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let w = ((x_range.1 - x_range.0) * 1e3 * px_per_mm).round().max(1.0) as u32;
+    let h = ((z_range.1 - z_range.0) * 1e3 * px_per_mm).round().max(1.0) as u32;
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&RGBColor(200, 200, 200)).map_err(|e| err(&e))?;
+        let px = |p: &[f64; 3]| -> (i32, i32) {
+            (((p[0] - x_range.0) * 1e3 * px_per_mm) as i32, (h as f64 - (p[2] - z_range.0) * 1e3 * px_per_mm) as i32)
+        };
+        let r = (1.5 * px_per_mm).round().max(1.0) as i32;
+        // slowest first, so the moving spheres show on top
+        let mut order: Vec<usize> = (0..x.len()).filter(|i| x[*i][2] >= z_range.0 && x[*i][2] <= z_range.1).collect();
+        order.sort_by(|a, b| v[*a][2].abs().total_cmp(&v[*b][2].abs()));
+        for i in order {
+            root.draw(&Circle::new(px(&x[i]), r, vz_colour(v[i][2]).filled())).map_err(|e| err(&e))?;
+        }
+        root.draw(&Rectangle::new([(0, 0), (w as i32 - 1, h as i32 - 1)], BLACK.stroke_width(2))).map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    let file = std::fs::File::create(path).map_err(|e| err(&e))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut writer = enc.write_header().map_err(|e| err(&e))?;
+    writer.write_image_data(&buf).map_err(|e| err(&e))?;
+    writer.finish().map_err(|e| err(&e))
+}

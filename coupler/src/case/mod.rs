@@ -130,6 +130,35 @@ impl Case {
         if !(vf.min > 0.0 && vf.min < 1.0) {
             return Err(self.invalid("void_fraction.min", format!("expected a lower bound in (0, 1), got {}", vf.min)));
         }
+        if let Some(CheckSpec::SpoutBed(c)) = &s.check {
+            self.validate_spout_bed(c)?;
+        }
+        Ok(())
+    }
+
+    fn validate_spout_bed(&self, c: &SpoutBedCheck) -> Result<(), CaseError> {
+        let positive = |key: &str, v: f64, unit: &str| {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(self.invalid(&format!("check.{key}"), format!("expected a positive number in {unit}, got {v}")))
+            }
+        };
+        positive("height", c.height, "m")?;
+        positive("band", c.band, "m")?;
+        positive("jet_speed", c.jet_speed, "m/s")?;
+        if let Some(v) = c.measured_peak {
+            positive("measured_peak", v, "m/s")?;
+        }
+        if c.bins == 0 {
+            return Err(self.invalid("check.bins", "expected at least 1 bin across the width"));
+        }
+        if !(c.average_from >= 0.0 && c.average_from < self.spec.coupling.end_time) {
+            return Err(self.invalid(
+                "check.average_from",
+                format!("expected a time in s in [0, coupling.end_time = {}), got {}", self.spec.coupling.end_time, c.average_from),
+            ));
+        }
         Ok(())
     }
 }

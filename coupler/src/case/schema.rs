@@ -45,6 +45,35 @@ pub enum CheckSpec {
     /// One clump from rest: compare with (m + Cvm rho V) dv/dt = (m - rho V) g - F(v) for the
     /// case's drag law at the clump's orientation.
     ClumpSettling { particle_density: f64 },
+    /// A spout-fluid bed (tutorials/spoutFluidBed): stability bounds on the whole run, and the
+    /// time-averaged vertical particle velocity across the width at one height.
+    SpoutBed(SpoutBedCheck),
+}
+
+/// The spout-fluid bed's check (`kind = "spout_bed"`). Gravity is along -z, the width along x.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpoutBedCheck {
+    /// Height of the velocity profile above the bottom, m.
+    pub height: f64,
+    /// Thickness of the slab around `height` whose sphere centres are sampled, m.
+    pub band: f64,
+    /// Bins across the width (the fluid mesh's x range).
+    pub bins: usize,
+    /// Snapshots before this time (s) are start-up and left out of the average.
+    pub average_from: f64,
+    /// The spout's inlet velocity, m/s: no particle may be faster.
+    pub jet_speed: f64,
+    /// The measured peak of the averaged profile, m/s: a row within 15 % when given.
+    #[serde(default)]
+    pub measured_peak: Option<f64>,
+    /// The seed's simulated peak, m/s: printed beside ours, not compared.
+    #[serde(default)]
+    pub seed_peak: Option<f64>,
+    /// Times (s) of the particle snapshots drawn as PNG (the nearest written ones); default: the
+    /// first, the one at `average_from` and the last.
+    #[serde(default)]
+    pub snapshots: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]

@@ -9,6 +9,7 @@ pub mod clump_settling;
 pub mod packed_bed;
 pub mod published_drag;
 pub mod settling;
+pub mod spout_bed;
 
 use crate::case::{Case, CheckSpec};
 use std::path::Path;
@@ -237,6 +238,7 @@ pub fn check(case: &Case, run_dir: &Path) -> Option<Result<Verdict, CheckError>>
             Some(packed_bed::check(case, run_dir, *particle_density, *bed_radius, native.as_deref()))
         }
         CheckSpec::ClumpSettling { particle_density } => Some(clump_settling::check(case, run_dir, *particle_density)),
+        CheckSpec::SpoutBed(c) => Some(spout_bed::check(case, run_dir, c)),
     }
 }
 

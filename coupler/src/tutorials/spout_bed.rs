@@ -1,0 +1,365 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//! The pseudo-2D spout-fluid bed (tutorials/spoutFluidBed, the seed's case after van Buijtenen
+//! et al.'s experiment). Gravity along -z, the width along x.
+//!
+//! Rows, each over the whole run:
+//! - stability bounds the physics sets: no particle faster than the spout's inlet jet (the
+//!   fastest gas that can drive it), the void fraction strictly positive (series.csv, before the
+//!   lower clamp) and within (0, 1] in every time directory the fluid wrote (OpenFOAM's own
+//!   files), no sphere lost from the DEM or outside the fluid mesh;
+//! - when `measured_peak` is given: the peak of the time-averaged vertical particle velocity
+//!   across the width at `height` against the measured one, within 15 %.
+//!
+//! The profile is computed from the particle VTK files (`output.particle_vtk_every`), not by a
+//! per-step accumulation: a snapshot every 0.01 s samples the bed's motion (time scales of
+//! 0.1 s and more) as well, costs nothing during the run, and the average can be redone for
+//! another height or window from the files. Per bin it is the mean of v_z over every sphere
+//! centre found in the bin's slab in every snapshot after `average_from` (particle-weighted, as
+//! a particle-tracking measurement averages); for clumps the constituent spheres' velocities,
+//! which include the clump's rotation.
+
+use super::bed_exchange::time_dirs;
+use super::{CheckError, Row, Source, Tests, Verdict};
+use crate::case::{Case, SpoutBedCheck};
+use crate::compare::readers::{read_tandem_vtk, Snapshot};
+use std::path::{Path, PathBuf};
+
+/// The aim for the validation peak: 15 %. Particle-tracking data of this bed scatter
+/// by ~10 % between runs of the experiment and the peak sits on the 5 mm spout column, which
+/// the mesh resolves with one cell.
+pub const PEAK_TOL: f64 = 0.15;
+
+/// The time-averaged vertical velocity across the width at one height.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// Bin centres across the width, m.
+    pub x: Vec<f64>,
+    /// Mean v_z per bin, m/s (NaN where no sphere was seen).
+    pub vz: Vec<f64>,
+    /// Sphere samples per bin.
+    pub samples: Vec<usize>,
+    /// Snapshots averaged and their first and last time, s.
+    pub snapshots: usize,
+    pub t0: f64,
+    pub t1: f64,
+}
+
+impl Profile {
+    /// The largest bin mean and its bin centre (None when no bin has a sample).
+    pub fn peak(&self) -> Option<(f64, f64)> {
+        self.x.iter().zip(&self.vz).filter(|(_, v)| v.is_finite()).map(|(x, v)| (*x, *v)).fold(None, |best, (x, v)| match best {
+            Some((_, bv)) if bv >= v => best,
+            _ => Some((x, v)),
+        })
+    }
+}
+
+/// Accumulates sphere samples into the bins of a slab `height +- band/2` over `x_range`.
+pub struct ProfileSum {
+    x_range: (f64, f64),
+    height: f64,
+    band: f64,
+    sum: Vec<f64>,
+    samples: Vec<usize>,
+    snapshots: usize,
+    t0: f64,
+    t1: f64,
+}
+
+impl ProfileSum {
+    pub fn new(x_range: (f64, f64), bins: usize, height: f64, band: f64) -> ProfileSum {
+        ProfileSum { x_range, height, band, sum: vec![0.0; bins], samples: vec![0; bins], snapshots: 0, t0: f64::NAN, t1: f64::NAN }
+    }
+
+    pub fn add(&mut self, time: f64, x: &[[f64; 3]], v: &[[f64; 3]]) {
+        let (x0, x1) = self.x_range;
+        let n = self.sum.len();
+        for (p, u) in x.iter().zip(v) {
+            if (p[2] - self.height).abs() > 0.5 * self.band || p[0] < x0 || p[0] > x1 {
+                continue;
+            }
+            let b = (((p[0] - x0) / (x1 - x0) * n as f64) as usize).min(n - 1);
+            self.sum[b] += u[2];
+            self.samples[b] += 1;
+        }
+        if self.snapshots == 0 {
+            self.t0 = time;
+        }
+        self.t1 = time;
+        self.snapshots += 1;
+    }
+
+    pub fn profile(&self) -> Profile {
+        let (x0, x1) = self.x_range;
+        let n = self.sum.len();
+        let w = (x1 - x0) / n as f64;
+        Profile {
+            x: (0..n).map(|i| x0 + (i as f64 + 0.5) * w).collect(),
+            vz: self.sum.iter().zip(&self.samples).map(|(s, c)| if *c > 0 { s / *c as f64 } else { f64::NAN }).collect(),
+            samples: self.samples.clone(),
+            snapshots: self.snapshots,
+            t0: self.t0,
+            t1: self.t1,
+        }
+    }
+}
+
+/// The run's particle VTK files, in step order.
+pub fn particle_files(run_dir: &Path) -> Result<Vec<PathBuf>, CheckError> {
+    let dir = run_dir.join("particles");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| CheckError::Data { path: dir.clone(), what: e.to_string() })?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("particles_") && n.ends_with(".vtk")))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+fn read_snapshot(path: &Path) -> Result<Snapshot, CheckError> {
+    read_tandem_vtk(path).map_err(|e| CheckError::Data { path: path.into(), what: e.to_string() })
+}
+
+/// The averaged profile of a run from its snapshots at t >= `c.average_from`.
+pub fn averaged_profile(run_dir: &Path, x_range: (f64, f64), c: &SpoutBedCheck) -> Result<Profile, CheckError> {
+    let mut acc = ProfileSum::new(x_range, c.bins, c.height, c.band);
+    for f in particle_files(run_dir)? {
+        let s = read_snapshot(&f)?;
+        if s.time >= c.average_from - 1e-9 {
+            acc.add(s.time, &s.x, &s.v);
+        }
+    }
+    Ok(acc.profile())
+}
+
+/// The fluid mesh's extent (the bed's walls), from constant/polyMesh.
+pub fn mesh_bounds(fluid_dir: &Path) -> Result<([f64; 3], [f64; 3]), CheckError> {
+    let mesh = crate::mesh::PolyMesh::read_case(fluid_dir).map_err(|e| CheckError::Data { path: fluid_dir.join("constant/polyMesh"), what: e.to_string() })?;
+    let b = mesh.bounds();
+    Ok((b.min.into(), b.max.into()))
+}
+
+/// Columns of series.csv by name prefix (None for a column the run did not write).
+fn series_columns(run_dir: &Path, names: &[&str]) -> Result<Vec<Option<Vec<f64>>>, CheckError> {
+    let path = run_dir.join("series.csv");
+    let bad = |what: String| CheckError::Data { path: path.clone(), what };
+    let text = std::fs::read_to_string(&path).map_err(|e| bad(e.to_string()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().ok_or_else(|| bad("empty".into()))?.split(',').collect();
+    let at: Vec<Option<usize>> = names.iter().map(|n| header.iter().position(|h| h.starts_with(&format!("{n} [")))).collect();
+    let mut cols: Vec<Option<Vec<f64>>> = at.iter().map(|a| a.map(|_| Vec::new())).collect();
+    for (i, line) in lines.enumerate() {
+        let f: Vec<f64> = line.split(',').map(|s| s.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad(format!("row {} is not numeric", i + 2)))?;
+        if f.len() != header.len() {
+            return Err(bad(format!("row {} has {} values, the header {}", i + 2, f.len(), header.len())));
+        }
+        for (c, a) in cols.iter_mut().zip(&at) {
+            if let (Some(c), Some(a)) = (c, a) {
+                c.push(f[*a]);
+            }
+        }
+    }
+    Ok(cols)
+}
+
+/// Smallest and largest cell value of `voidfraction` over the fluid's written time directories
+/// after the start, and how many directories were read.
+fn written_voidfraction(fluid_dir: &Path) -> Result<(f64, f64, usize), CheckError> {
+    let (mut lo, mut hi, mut n) = (f64::INFINITY, f64::NEG_INFINITY, 0);
+    for (t, dir) in time_dirs(fluid_dir, f64::MIN_POSITIVE, f64::INFINITY) {
+        let path = dir.join("voidfraction");
+        if t <= 0.0 || !path.is_file() {
+            continue;
+        }
+        let eps = crate::mesh::field::read_internal_scalar(&path).map_err(|e| CheckError::Data { path: path.clone(), what: e.to_string() })?;
+        for e in eps {
+            // NaN must not hide in a min/max fold
+            lo = if e.is_nan() { f64::NAN } else { lo.min(e) };
+            hi = if e.is_nan() { f64::NAN } else { hi.max(e) };
+        }
+        n += 1;
+    }
+    Ok((lo, hi, n))
+}
+
+fn fold_max(v: &[f64]) -> f64 {
+    v.iter().fold(f64::NEG_INFINITY, |m, x| if x.is_nan() || m.is_nan() { f64::NAN } else { m.max(*x) })
+}
+fn fold_min(v: &[f64]) -> f64 {
+    v.iter().fold(f64::INFINITY, |m, x| if x.is_nan() || m.is_nan() { f64::NAN } else { m.min(*x) })
+}
+
+/// The stability rows (whole run).
+fn stability_rows(run_dir: &Path, c: &SpoutBedCheck) -> Result<Vec<Row>, CheckError> {
+    let cols = series_columns(run_dir, &["v_max", "eps_min_unclamped", "spheres_outside", "spheres_lost"])?;
+    let missing = |monitor: &str| format!("series.csv has no such column: add \"{monitor}\" to output.monitors");
+    let mut rows = Vec::new();
+    let jet = Source::IndependentFormula(format!("the spout's inlet velocity {} m/s (CFD/0/U)", c.jet_speed));
+    let row = Row::at_most(
+        "fastest particle over the run",
+        "m/s",
+        cols[0].as_deref().map_or(f64::NAN, fold_max),
+        c.jet_speed,
+        Tests::Both,
+        jet,
+        "a bound, not a tolerance: the gas accelerates the particles and is fastest in the jet; a particle faster than the jet is a blow-up",
+    );
+    rows.push(if cols[0].is_none() { row.not_evaluated(missing("particle_max_speed")) } else { row });
+    let row = Row::above(
+        "smallest void fraction over the run (series.csv, before the lower clamp)",
+        "-",
+        cols[1].as_deref().map_or(f64::NAN, fold_min),
+        0.0,
+        Tests::Coupling,
+        Source::IndependentFormula("eps = 1 - solid volume / cell volume > 0".into()),
+        "a bound: a cell cannot hold more solid than its volume",
+    );
+    rows.push(if cols[1].is_none() { row.not_evaluated(missing("void_fraction")) } else { row });
+    let (lo, hi, n) = written_voidfraction(&run_dir.join("CFD"))?;
+    let none = (n == 0).then(|| "the fluid wrote no time directory after the start".to_string());
+    let fluid_src = || Source::IndependentFormula("0 < eps <= 1, read from OpenFOAM's voidfraction files".into());
+    let mut r = Row::above(format!("smallest voidfraction in the fluid's {n} written times"), "-", lo, 0.0, Tests::Coupling, fluid_src(), "a bound: 0 < eps");
+    if let Some(w) = &none {
+        r = r.not_evaluated(w.clone());
+    }
+    rows.push(r);
+    let mut r = Row::at_most(format!("largest voidfraction in the fluid's {n} written times"), "-", hi, 1.0, Tests::Coupling, fluid_src(), "a bound: eps <= 1");
+    if let Some(w) = none {
+        r = r.not_evaluated(w);
+    }
+    rows.push(r);
+    let count = Source::IndependentFormula("no sphere leaves the walled bed".into());
+    for (i, (what, col)) in [("spheres outside the fluid mesh (most at once)", 2), ("spheres lost from the DEM (at the end)", 3)].into_iter().enumerate() {
+        let v = cols[col].as_deref().map_or(f64::NAN, |v| if i == 0 { fold_max(v) } else { v.last().copied().unwrap_or(f64::NAN) });
+        let r = Row::at_most(what, "-", v, 0.0, Tests::Coupling, count.clone(), "a bound: the DEM walls are the mesh's faces");
+        rows.push(if cols[col].is_none() { r.not_evaluated("series.csv has no particle accounting columns") } else { r });
+    }
+    Ok(rows)
+}
+
+/// Writes the profile as CSV (x, v_z, samples).
+pub fn write_profile_csv(path: &Path, p: &Profile) -> Result<(), CheckError> {
+    let mut s = String::from("x [m],vz_mean [m/s],samples [-]\n");
+    for i in 0..p.x.len() {
+        s.push_str(&format!("{:.6e},{:.6e},{}\n", p.x[i], p.vz[i], p.samples[i]));
+    }
+    std::fs::write(path, s).map_err(|e| CheckError::Data { path: path.into(), what: e.to_string() })
+}
+
+/// The snapshots to draw: the nearest written one to each requested time (default: the first,
+/// the first at `average_from`, the last).
+fn snapshot_choice(files: &[PathBuf], c: &SpoutBedCheck) -> Result<Vec<Snapshot>, CheckError> {
+    let mut out: Vec<Snapshot> = Vec::new();
+    if files.is_empty() {
+        return Ok(out);
+    }
+    // times of all files, read once (a title line each would do, but the reader reads all)
+    let mut times = Vec::with_capacity(files.len());
+    for f in files {
+        times.push(read_snapshot(f)?.time);
+    }
+    let last = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let want: Vec<f64> = if c.snapshots.is_empty() { vec![0.0, c.average_from, last] } else { c.snapshots.clone() };
+    let mut picked: Vec<usize> = want
+        .iter()
+        .map(|w| (0..times.len()).min_by(|a, b| (times[*a] - w).abs().total_cmp(&(times[*b] - w).abs())).unwrap_or(0))
+        .collect();
+    picked.sort_unstable();
+    picked.dedup();
+    for i in picked {
+        out.push(read_snapshot(&files[i])?);
+    }
+    Ok(out)
+}
+
+pub fn check(case: &Case, run_dir: &Path, c: &SpoutBedCheck) -> Result<Verdict, CheckError> {
+    let (lo, hi) = mesh_bounds(&run_dir.join("CFD"))?;
+    let x_range = (lo[0], hi[0]);
+    let mut rows = stability_rows(run_dir, c)?;
+    let profile = averaged_profile(run_dir, x_range, c)?;
+    write_profile_csv(&run_dir.join("profile.csv"), &profile)?;
+    let label = case.spec.case.name.clone();
+    let plot_err = |e: String| CheckError::Data { path: run_dir.join("profile.svg"), what: e };
+    crate::plot::velocity_profiles(&run_dir.join("profile.svg"), &format!("time-averaged v_z at z = {} m", c.height), &[(label.clone(), profile.x.clone(), profile.vz.clone())], c.measured_peak)
+        .map_err(plot_err)?;
+    let mut notes = vec![];
+    let files = particle_files(run_dir)?;
+    for s in snapshot_choice(&files, c)? {
+        let path = run_dir.join(format!("snapshot_{:07.3}s.png", s.time));
+        crate::plot::particle_snapshot(&path, &s.x, &s.v, (lo[0], hi[0]), (lo[2], (lo[2] + 3.0 * (hi[0] - lo[0])).min(hi[2])), 4.0)
+            .map_err(|e| CheckError::Data { path: path.clone(), what: e })?;
+        notes.push(format!("snapshot {} (t = {:.3} s; x across, z up to three widths; colour = v_z, blue down, red up, white at rest, saturated at 2 m/s)", path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), s.time));
+    }
+    let peak = profile.peak();
+    if let Some(measured) = c.measured_peak {
+        let src = Source::Published(
+            "van Buijtenen et al. (2011), pseudo-2D spout-fluid bed 145 x 20 x 1000 mm, spout 43.5 m/s, background 2.4 m/s: measured peak ~1.2 m/s at z = 0.05 m (as the seed quotes it)".into(),
+        );
+        let why = "the issue's aim (15 %): the measurement scatters by ~10 % and the mesh resolves the 5 mm spout column with one cell";
+        let r = Row::new(format!("peak of the time-averaged v_z at z = {} m", c.height), "m/s", peak.map_or(f64::NAN, |p| p.1), measured, PEAK_TOL, Tests::Both, src, why);
+        rows.push(match (profile.snapshots, peak) {
+            (0, _) => r.not_evaluated(format!("no particle snapshot at or after average_from = {} s: the run is shorter than the start-up", c.average_from)),
+            (_, None) => r.not_evaluated(format!("no sphere centre within {} m of z = {} m in any snapshot", 0.5 * c.band, c.height)),
+            _ => r,
+        });
+    }
+    match peak {
+        Some((x, v)) => notes.push(format!(
+            "profile at z = {} m +- {} m, {} bins: peak {v:.3} m/s at x = {x:.4} m, averaged over t = {:.3}..{:.3} s ({} snapshots, {} sphere samples); profile.csv, profile.svg",
+            c.height,
+            0.5 * c.band,
+            c.bins,
+            profile.t0,
+            profile.t1,
+            profile.snapshots,
+            profile.samples.iter().sum::<usize>()
+        )),
+        None => notes.push(format!("no averaged profile: no snapshot at or after {} s with a sphere in the slab", c.average_from)),
+    }
+    if let (Some(seed), Some((_, v))) = (c.seed_peak, peak) {
+        notes.push(format!("the seed's simulated peak for this case: {seed} m/s; this run: {v:.3} m/s ({:+.0} %); not a tolerance (see the tutorial's notes)", 100.0 * (v - seed) / seed));
+    }
+    Ok(Verdict { title: format!("spout-fluid bed check ({label}; stability over the whole run, the averaged profile at z = {} m)", c.height), rows, notes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_profile_averages_sphere_samples_per_bin_within_the_slab() {
+        let mut acc = ProfileSum::new((0.0, 0.1), 2, 0.05, 0.01);
+        // bin 0: two spheres in the slab (v_z 1 and 3), one above it (ignored); bin 1: none
+        acc.add(1.0, &[[0.01, 0.0, 0.05], [0.02, 0.0, 0.054], [0.02, 0.0, 0.056]], &[[0.0, 0.0, 1.0], [0.0, 0.0, 3.0], [0.0, 0.0, 100.0]]);
+        // next snapshot: bin 0 one more (v_z 2), bin 1 one (v_z -1); x = 0.1 is the last bin's edge
+        acc.add(1.5, &[[0.04, 0.0, 0.046], [0.1, 0.0, 0.05]], &[[0.0, 0.0, 2.0], [0.0, 0.0, -1.0]]);
+        let p = acc.profile();
+        // bin centres are computed as x0 + (i + 1/2) w: equal to the decimals to rounding
+        assert!((p.x[0] - 0.025).abs() < 1e-12 && (p.x[1] - 0.075).abs() < 1e-12, "{p:?}");
+        assert_eq!(p.samples, vec![3, 1]);
+        assert!((p.vz[0] - 2.0).abs() < 1e-12 && (p.vz[1] + 1.0).abs() < 1e-12, "{p:?}");
+        assert_eq!((p.snapshots, p.t0, p.t1), (2, 1.0, 1.5));
+        let (x, v) = p.peak().unwrap();
+        assert!((x - 0.025).abs() < 1e-12 && v == 2.0, "{p:?}");
+    }
+
+    #[test]
+    fn an_empty_bin_is_nan_and_never_the_peak() {
+        let mut acc = ProfileSum::new((0.0, 0.3), 3, 0.05, 0.01);
+        acc.add(0.0, &[[0.25, 0.0, 0.05]], &[[0.0, 0.0, -0.5]]);
+        let p = acc.profile();
+        assert!(p.vz[0].is_nan() && p.vz[1].is_nan());
+        let (x, v) = p.peak().unwrap();
+        assert!((x - 0.25).abs() < 1e-12 && v == -0.5, "{p:?}");
+        assert_eq!(ProfileSum::new((0.0, 1.0), 4, 0.0, 0.1).profile().peak(), None);
+    }
+
+    #[test]
+    fn min_and_max_do_not_hide_a_nan() {
+        assert!(fold_max(&[1.0, f64::NAN, 2.0]).is_nan());
+        assert!(fold_min(&[1.0, f64::NAN, 0.5]).is_nan());
+        assert_eq!(fold_max(&[1.0, 3.0]), 3.0);
+        assert_eq!(fold_min(&[1.0, 0.25]), 0.25);
+    }
+}
