@@ -58,6 +58,19 @@ enum Command {
     Clump(ClumpArgs),
     /// Run a tutorial's reference check again on a finished run directory.
     Verify { case: PathBuf, run_dir: PathBuf },
+    /// Spout-fluid bed runs side by side: every run's time-averaged vertical particle velocity
+    /// across the width on one figure (profiles.svg, profiles.csv) and the runtime table
+    /// (runtime.csv: simulated seconds per wall hour, cfd / dem / coupling / exchange).
+    SpoutBed {
+        run_dirs: Vec<PathBuf>,
+        /// A case file whose [check] kind = "spout_bed" gives the profile's parameters to runs
+        /// whose own case has none.
+        #[arg(long)]
+        case: Option<PathBuf>,
+        /// Output directory (default: runs/spout-bed-<date>-<time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Compare two runs: tandem run directories or native CFDEM output folders. Prints a table,
     /// writes compare.csv and plots/*.svg; exit status 2 when a --tol is exceeded.
     Compare {
@@ -259,6 +272,27 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             if !verdict.passed() {
                 anyhow::bail!("the tutorial's reference check failed");
             }
+            Ok(())
+        }
+        Command::SpoutBed { run_dirs, case, out } => {
+            if run_dirs.is_empty() {
+                anyhow::bail!("give one or more run directories");
+            }
+            let params = match case {
+                Some(file) => match tandem::models::load_case(&file)?.spec.check {
+                    Some(tandem::case::CheckSpec::SpoutBed(c)) => Some(c),
+                    _ => anyhow::bail!("{}: key 'check': expected kind = \"spout_bed\" (the profile's parameters)", file.display()),
+                },
+                None => None,
+            };
+            for d in &run_dirs {
+                warn_unfinished(d);
+            }
+            let rows = tandem::tutorials::spout_bed_runs::read_variants(&run_dirs, params.as_ref())?;
+            let out = out.unwrap_or_else(|| default_out_dir("spout-bed"));
+            tandem::tutorials::spout_bed_runs::write_all(&out, &rows)?;
+            print!("{}", tandem::tutorials::spout_bed_runs::table(&rows));
+            println!("tandem: profiles {}, {}; runtime table {}", out.join("profiles.svg").display(), out.join("profiles.csv").display(), out.join("runtime.csv").display());
             Ok(())
         }
         Command::ImportCfdem { dir, out } => {

@@ -10,6 +10,7 @@ pub mod packed_bed;
 pub mod published_drag;
 pub mod settling;
 pub mod spout_bed;
+pub mod spout_bed_runs;
 
 use crate::case::{Case, CheckSpec};
 use std::path::Path;

@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//! Spout-fluid bed variants side by side (`tandem spout-bed RUN_DIR...`): every run's
+//! time-averaged profile on one figure and in one CSV, and the runtime table (simulated seconds
+//! per wall hour, the wall time split cfd / dem / coupling / exchange, and the share of tandem's
+//! own work: coupling + exchange over the total).
+//!
+//! Each run is averaged with its own case's `[check]` parameters (from its run.json), or with
+//! those of a case file given for all (runs made without a `[check]`).
+
+use super::spout_bed::{averaged_profile, mesh_bounds, Profile};
+use super::CheckError;
+use crate::case::{CaseSpec, CheckSpec, SpoutBedCheck};
+use crate::output::{RunReport, Status};
+use std::path::{Path, PathBuf};
+
+/// One run's profile and times.
+pub struct VariantRow {
+    pub label: String,
+    pub run_dir: PathBuf,
+    pub status: Status,
+    pub profile: Profile,
+    pub simulated: f64,
+    pub wall: crate::output::WallTimes,
+    /// The seed's peak for this variant, when its case names one.
+    pub seed_peak: Option<f64>,
+    pub measured_peak: Option<f64>,
+    pub height: f64,
+}
+
+impl VariantRow {
+    /// Simulated seconds per wall hour of the coupled part (start-up, i.e. the init script's
+    /// pour and settle and the codes' start, excluded).
+    pub fn simulated_per_wall_hour(&self) -> f64 {
+        let coupled = self.wall.total - self.wall.setup;
+        if coupled > 0.0 {
+            self.simulated / coupled * 3600.0
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// tandem's own share of the coupled wall time: (coupling + exchange) / (total - setup).
+    pub fn tandem_share(&self) -> f64 {
+        (self.wall.coupling + self.wall.exchange) / (self.wall.total - self.wall.setup)
+    }
+}
+
+fn data(path: &Path, what: impl Into<String>) -> CheckError {
+    CheckError::Data { path: path.into(), what: what.into() }
+}
+
+/// The spout-bed parameters of a case spec, if it has them.
+fn spout_check(spec: &CaseSpec) -> Option<SpoutBedCheck> {
+    match &spec.check {
+        Some(CheckSpec::SpoutBed(c)) => Some(c.clone()),
+        _ => None,
+    }
+}
+
+/// Reads each run directory and averages its profile (`params`: for runs without a spout_bed
+/// `[check]` of their own).
+pub fn read_variants(run_dirs: &[PathBuf], params: Option<&SpoutBedCheck>) -> Result<Vec<VariantRow>, CheckError> {
+    let mut rows = Vec::new();
+    for dir in run_dirs {
+        let report = RunReport::read(dir).map_err(|e| data(&dir.join("run.json"), e.to_string()))?;
+        let spec: CaseSpec = serde_json::from_value(report.spec.clone()).map_err(|e| data(&dir.join("run.json"), format!("key 'spec': {e}")))?;
+        let own = spout_check(&spec);
+        let c = own.clone().or_else(|| params.cloned()).ok_or_else(|| {
+            data(&dir.join("run.json"), "the run's case has no [check] kind = \"spout_bed\": give its parameters with --case FILE")
+        })?;
+        let (lo, hi) = mesh_bounds(&dir.join("CFD"))?;
+        let profile = averaged_profile(dir, (lo[0], hi[0]), &c)?;
+        rows.push(VariantRow {
+            label: report.case.clone(),
+            run_dir: dir.clone(),
+            status: report.status,
+            profile,
+            simulated: report.simulated_time,
+            wall: report.wall_seconds,
+            seed_peak: c.seed_peak,
+            measured_peak: c.measured_peak,
+            height: c.height,
+        });
+    }
+    // the same case run twice: tell the lines apart by their directories
+    for i in 0..rows.len() {
+        if rows.iter().filter(|r| r.label == rows[i].label).count() > 1 {
+            let name = rows[i].run_dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            rows[i].label = format!("{} ({name})", rows[i].label);
+        }
+    }
+    Ok(rows)
+}
+
+/// profiles.csv: x, then per run its mean v_z and samples per bin (the runs' bins must agree).
+pub fn write_profiles_csv(path: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
+    let Some(first) = rows.first() else { return Err(data(path, "no runs")) };
+    for r in rows {
+        if r.profile.x.len() != first.profile.x.len() || r.profile.x.iter().zip(&first.profile.x).any(|(a, b)| (a - b).abs() > 1e-9) {
+            return Err(data(&r.run_dir, format!("its bins differ from {}'s: profiles must share bins to share a table", first.label)));
+        }
+    }
+    let mut s = String::from("x [m]");
+    for r in rows {
+        s.push_str(&format!(",{} vz_mean [m/s],{} samples [-]", r.label.replace(',', ";"), r.label.replace(',', ";")));
+    }
+    s.push('\n');
+    for i in 0..first.profile.x.len() {
+        s.push_str(&format!("{:.6e}", first.profile.x[i]));
+        for r in rows {
+            s.push_str(&format!(",{:.6e},{}", r.profile.vz[i], r.profile.samples[i]));
+        }
+        s.push('\n');
+    }
+    std::fs::write(path, s).map_err(|e| data(path, e.to_string()))
+}
+
+/// runtime.csv: one row per run with peak, averaging window and wall times.
+pub fn write_runtime_csv(path: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
+    let mut s = String::from(
+        "run,status,peak vz [m/s],peak x [m],seed peak [m/s],averaged from [s],averaged to [s],snapshots [-],simulated [s],wall total [s],setup [s],cfd [s],dem [s],coupling [s],exchange [s],simulated per wall hour [s/h],coupling+exchange share [-]\n",
+    );
+    for r in rows {
+        let (px, pv) = r.profile.peak().unwrap_or((f64::NAN, f64::NAN));
+        let w = &r.wall;
+        s.push_str(&format!(
+            "{},{:?},{pv:.4},{px:.4},{},{:.3},{:.3},{},{:.4},{:.1},{:.1},{:.1},{:.1},{:.2},{:.2},{:.4},{:.4}\n",
+            r.label.replace(',', ";"),
+            r.status,
+            r.seed_peak.map_or(String::new(), |v| v.to_string()),
+            r.profile.t0,
+            r.profile.t1,
+            r.profile.snapshots,
+            r.simulated,
+            w.total,
+            w.setup,
+            w.cfd,
+            w.dem,
+            w.coupling,
+            w.exchange,
+            r.simulated_per_wall_hour(),
+            r.tandem_share()
+        ));
+    }
+    std::fs::write(path, s).map_err(|e| data(path, e.to_string()))
+}
+
+/// The table `tandem spout-bed` prints.
+pub fn table(rows: &[VariantRow]) -> String {
+    let w = rows.iter().map(|r| r.label.chars().count()).max().unwrap_or(3).max(3);
+    let mut s = format!(
+        "  {:<w$}  {:>9} {:>9} {:>15} {:>10} {:>10} {:>8} {:>8} {:>8} {:>9} {:>8}\n",
+        "run", "peak m/s", "seed m/s", "averaged s", "sim s", "sim s/h", "cfd %", "dem %", "tandem %", "wall s", "status"
+    );
+    for r in rows {
+        let pv = r.profile.peak().map_or(f64::NAN, |p| p.1);
+        let coupled = r.wall.total - r.wall.setup;
+        let pct = |x: f64| 100.0 * x / coupled;
+        s.push_str(&format!(
+            "  {:<w$}  {:>9.3} {:>9} {:>15} {:>10.3} {:>10.3} {:>8.1} {:>8.1} {:>8.2} {:>9.0} {:>8}\n",
+            r.label,
+            pv,
+            r.seed_peak.map_or("-".to_string(), |v| format!("{v:.2}")),
+            if r.profile.snapshots > 0 { format!("{:.2}..{:.2}", r.profile.t0, r.profile.t1) } else { "none".into() },
+            r.simulated,
+            r.simulated_per_wall_hour(),
+            pct(r.wall.cfd),
+            pct(r.wall.dem),
+            pct(r.wall.coupling + r.wall.exchange),
+            r.wall.total,
+            format!("{:?}", r.status).to_lowercase()
+        ));
+    }
+    s.push_str("  (% of the coupled wall time, i.e. total - setup; tandem % = coupling + exchange; sim s/h = simulated seconds per wall hour)\n");
+    s
+}
+
+/// Everything `tandem spout-bed` writes into `out`: profiles.csv, profiles.svg, runtime.csv.
+pub fn write_all(out: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
+    std::fs::create_dir_all(out).map_err(|e| data(out, e.to_string()))?;
+    write_profiles_csv(&out.join("profiles.csv"), rows)?;
+    write_runtime_csv(&out.join("runtime.csv"), rows)?;
+    let lines: Vec<crate::plot::ProfileLine> = rows.iter().map(|r| (r.label.clone(), r.profile.x.clone(), r.profile.vz.clone())).collect();
+    let height = rows.first().map_or(f64::NAN, |r| r.height);
+    let measured = rows.iter().find_map(|r| r.measured_peak);
+    crate::plot::velocity_profiles(&out.join("profiles.svg"), &format!("spout-fluid bed: time-averaged particle v_z at z = {height} m"), &lines, measured)
+        .map_err(|e| data(&out.join("profiles.svg"), e))
+}
