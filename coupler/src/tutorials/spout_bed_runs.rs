@@ -9,7 +9,7 @@
 
 use super::spout_bed::{averaged_profile, mesh_bounds, Profile};
 use super::CheckError;
-use crate::case::{CaseSpec, CheckSpec, SpoutBedCheck};
+use crate::case::{CheckSpec, SpoutBedCheck};
 use crate::output::{RunReport, Status};
 use std::path::{Path, PathBuf};
 
@@ -21,6 +21,9 @@ pub struct VariantRow {
     pub profile: Profile,
     pub simulated: f64,
     pub wall: crate::output::WallTimes,
+    /// Where the wall times come from when not from run.json's end (a run killed before it
+    /// could write them: its last resume point's).
+    pub wall_note: Option<String>,
     /// The seed's peak for this variant, when its case names one.
     pub seed_peak: Option<f64>,
     pub measured_peak: Option<f64>,
@@ -49,12 +52,27 @@ fn data(path: &Path, what: impl Into<String>) -> CheckError {
     CheckError::Data { path: path.into(), what: what.into() }
 }
 
-/// The spout-bed parameters of a case spec, if it has them.
-fn spout_check(spec: &CaseSpec) -> Option<SpoutBedCheck> {
-    match &spec.check {
+/// The spout-bed parameters of a case's check, if it has them.
+fn spout_check(check: Option<&CheckSpec>) -> Option<SpoutBedCheck> {
+    match check {
         Some(CheckSpec::SpoutBed(c)) => Some(c.clone()),
         _ => None,
     }
+}
+
+/// A run's simulated time and wall times: run.json's; for a run killed before it could write
+/// them (all zero), those its last resume point saved, with that point's simulated time, so
+/// that the rate is not a later time over earlier wall times.
+fn times(dir: &Path, report: &RunReport) -> Result<(f64, crate::output::WallTimes, Option<String>), CheckError> {
+    let point = match &report.resume_point {
+        Some(p) if report.wall_seconds.total == 0.0 => p,
+        _ => return Ok((report.simulated_time, report.wall_seconds, None)),
+    };
+    let path = dir.join(&point.state_file);
+    let text = std::fs::read_to_string(&path).map_err(|e| data(&path, e.to_string()))?;
+    let state: serde_json::Value = serde_json::from_str(&text).map_err(|e| data(&path, e.to_string()))?;
+    let wall = serde_json::from_value(state["wall_seconds"].clone()).map_err(|e| data(&path, format!("key 'wall_seconds': {e}")))?;
+    Ok((point.time, wall, Some(format!("run.json has no wall times (the coupler was killed): those of its resume point at t = {:.3} s", point.time))))
 }
 
 /// Reads each run directory and averages its profile (`params`: for runs without a spout_bed
@@ -63,20 +81,24 @@ pub fn read_variants(run_dirs: &[PathBuf], params: Option<&SpoutBedCheck>) -> Re
     let mut rows = Vec::new();
     for dir in run_dirs {
         let report = RunReport::read(dir).map_err(|e| data(&dir.join("run.json"), e.to_string()))?;
-        let spec: CaseSpec = serde_json::from_value(report.spec.clone()).map_err(|e| data(&dir.join("run.json"), format!("key 'spec': {e}")))?;
-        let own = spout_check(&spec);
+        // only the check is read back: the whole spec does not round-trip through JSON (an
+        // infinite coupling.ksl_limit, the default, is written as null)
+        let check: Option<CheckSpec> = serde_json::from_value(report.spec["check"].clone()).map_err(|e| data(&dir.join("run.json"), format!("key 'spec.check': {e}")))?;
+        let own = spout_check(check.as_ref());
         let c = own.clone().or_else(|| params.cloned()).ok_or_else(|| {
             data(&dir.join("run.json"), "the run's case has no [check] kind = \"spout_bed\": give its parameters with --case FILE")
         })?;
         let (lo, hi) = mesh_bounds(&dir.join("CFD"))?;
         let profile = averaged_profile(dir, (lo[0], hi[0]), &c)?;
+        let (simulated, wall, wall_note) = times(dir, &report)?;
         rows.push(VariantRow {
             label: report.case.clone(),
             run_dir: dir.clone(),
             status: report.status,
             profile,
-            simulated: report.simulated_time,
-            wall: report.wall_seconds,
+            simulated,
+            wall,
+            wall_note,
             seed_peak: c.seed_peak,
             measured_peak: c.measured_peak,
             height: c.height,
@@ -170,6 +192,9 @@ pub fn table(rows: &[VariantRow]) -> String {
             r.wall.total,
             format!("{:?}", r.status).to_lowercase()
         ));
+    }
+    for r in rows.iter().filter(|r| r.wall_note.is_some()) {
+        s.push_str(&format!("  {}: {}\n", r.label, r.wall_note.as_deref().unwrap_or_default()));
     }
     s.push_str("  (% of the coupled wall time, i.e. total - setup; tandem % = coupling + exchange; sim s/h = simulated seconds per wall hour)\n");
     s
