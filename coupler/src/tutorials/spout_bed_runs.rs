@@ -10,7 +10,7 @@
 use super::spout_bed::{averaged_profile, mesh_bounds, Profile};
 use super::CheckError;
 use crate::case::{CheckSpec, SpoutBedCheck};
-use crate::output::{RunReport, Status};
+use crate::output::{ResumePoint, RunReport, Status, WallTimes};
 use std::path::{Path, PathBuf};
 
 /// One run's profile and times.
@@ -20,7 +20,7 @@ pub struct VariantRow {
     pub status: Status,
     pub profile: Profile,
     pub simulated: f64,
-    pub wall: crate::output::WallTimes,
+    pub wall: WallTimes,
     /// Where the wall times come from when not from run.json's end (a run killed before it
     /// could write them: its last resume point's).
     pub wall_note: Option<String>,
@@ -63,10 +63,10 @@ fn spout_check(check: Option<&CheckSpec>) -> Option<SpoutBedCheck> {
 /// A run's simulated time and wall times: run.json's; for a run killed before it could write
 /// them (all zero), those its last resume point saved, with that point's simulated time, so
 /// that the rate is not a later time over earlier wall times.
-fn times(dir: &Path, report: &RunReport) -> Result<(f64, crate::output::WallTimes, Option<String>), CheckError> {
-    let point = match &report.resume_point {
-        Some(p) if report.wall_seconds.total == 0.0 => p,
-        _ => return Ok((report.simulated_time, report.wall_seconds, None)),
+fn times(dir: &Path, simulated: f64, wall: WallTimes, point: Option<&ResumePoint>) -> Result<(f64, WallTimes, Option<String>), CheckError> {
+    let point = match point {
+        Some(p) if wall.total == 0.0 => p,
+        _ => return Ok((simulated, wall, None)),
     };
     let path = dir.join(&point.state_file);
     let text = std::fs::read_to_string(&path).map_err(|e| data(&path, e.to_string()))?;
@@ -90,7 +90,7 @@ pub fn read_variants(run_dirs: &[PathBuf], params: Option<&SpoutBedCheck>) -> Re
         })?;
         let (lo, hi) = mesh_bounds(&dir.join("CFD"))?;
         let profile = averaged_profile(dir, (lo[0], hi[0]), &c)?;
-        let (simulated, wall, wall_note) = times(dir, &report)?;
+        let (simulated, wall, wall_note) = times(dir, report.simulated_time, report.wall_seconds, report.resume_point.as_ref())?;
         rows.push(VariantRow {
             label: report.case.clone(),
             run_dir: dir.clone(),
@@ -210,4 +210,45 @@ pub fn write_all(out: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
     let measured = rows.iter().find_map(|r| r.measured_peak);
     crate::plot::velocity_profiles(&out.join("profiles.svg"), &format!("spout-fluid bed: time-averaged particle v_z at z = {height} m"), &lines, measured)
         .map_err(|e| data(&out.join("profiles.svg"), e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_killed_run_takes_the_wall_times_and_the_time_of_its_last_resume_point() {
+        let dir = std::env::temp_dir().join(format!("tandem-spout-times-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("resume")).unwrap();
+        std::fs::write(
+            dir.join("resume/state_000100.json"),
+            r#"{"time": 0.05, "wall_seconds": {"cfd": 10.0, "dem": 30.0, "coupling": 1.0, "exchange": 0.5, "setup": 8.5, "total": 50.0}}"#,
+        )
+        .unwrap();
+        let point = ResumePoint { time: 0.05, coupling_steps: 100, state_file: "resume/state_000100.json".into() };
+        // killed: run.json's wall times are zero, its last record later than the point
+        let (t, w, note) = times(&dir, 0.07, WallTimes::default(), Some(&point)).unwrap();
+        assert_eq!((t, w.cfd, w.dem, w.total), (0.05, 10.0, 30.0, 50.0));
+        assert!(note.unwrap().contains("t = 0.050 s"));
+        // finished or interrupted: run.json's own
+        let own = WallTimes { total: 70.0, ..WallTimes::default() };
+        let (t, w, note) = times(&dir, 0.07, own, Some(&point)).unwrap();
+        assert_eq!((t, w.total, note), (0.07, 70.0, None));
+        let row = VariantRow {
+            label: "a".into(),
+            run_dir: dir.clone(),
+            status: Status::Completed,
+            profile: Profile { x: vec![], vz: vec![], samples: vec![], snapshots: 0, t0: f64::NAN, t1: f64::NAN },
+            simulated: 0.05,
+            wall: WallTimes { cfd: 10.0, dem: 30.0, coupling: 1.0, exchange: 0.5, setup: 8.5, total: 50.0 },
+            wall_note: None,
+            seed_peak: None,
+            measured_peak: None,
+            height: 0.05,
+        };
+        // 0.05 s in 41.5 s of coupled wall time; tandem's share 1.5 / 41.5
+        assert!((row.simulated_per_wall_hour() - 0.05 / 41.5 * 3600.0).abs() < 1e-9);
+        assert!((row.tandem_share() - 1.5 / 41.5).abs() < 1e-12);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
