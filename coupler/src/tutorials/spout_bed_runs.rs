@@ -60,8 +60,8 @@ fn spout_check(check: Option<&CheckSpec>) -> Option<SpoutBedCheck> {
     }
 }
 
-/// A run's simulated time and wall times: run.json's; for a run killed before it could write
-/// them (all zero), those its last resume point saved, with that point's simulated time, so
+/// A run's simulated time and wall times: run.json's; for a run still going, or killed before it
+/// could write them (all zero), those its last resume point saved, with that point's simulated time, so
 /// that the rate is not a later time over earlier wall times.
 fn times(dir: &Path, simulated: f64, wall: WallTimes, point: Option<&ResumePoint>) -> Result<(f64, WallTimes, Option<String>), CheckError> {
     let point = match point {
@@ -72,7 +72,7 @@ fn times(dir: &Path, simulated: f64, wall: WallTimes, point: Option<&ResumePoint
     let text = std::fs::read_to_string(&path).map_err(|e| data(&path, e.to_string()))?;
     let state: serde_json::Value = serde_json::from_str(&text).map_err(|e| data(&path, e.to_string()))?;
     let wall = serde_json::from_value(state["wall_seconds"].clone()).map_err(|e| data(&path, format!("key 'wall_seconds': {e}")))?;
-    Ok((point.time, wall, Some(format!("run.json has no wall times (the coupler was killed): those of its resume point at t = {:.3} s", point.time))))
+    Ok((point.time, wall, Some(format!("run.json has no wall times yet (the run is going on, or its coupler was killed): those of its last resume point, t = {:.3} s", point.time))))
 }
 
 /// Reads each run directory and averages its profile (`params`: for runs without a spout_bed
@@ -229,7 +229,7 @@ mod tests {
         // killed: run.json's wall times are zero, its last record later than the point
         let (t, w, note) = times(&dir, 0.07, WallTimes::default(), Some(&point)).unwrap();
         assert_eq!((t, w.cfd, w.dem, w.total), (0.05, 10.0, 30.0, 50.0));
-        assert!(note.unwrap().contains("t = 0.050 s"));
+        assert!(note.unwrap().contains("resume point, t = 0.050 s"));
         // finished or interrupted: run.json's own
         let own = WallTimes { total: 70.0, ..WallTimes::default() };
         let (t, w, note) = times(&dir, 0.07, own, Some(&point)).unwrap();
