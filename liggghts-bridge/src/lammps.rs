@@ -51,6 +51,21 @@ impl Rows<'_> {
         // `Lammps` keeps the array alive and unmodified (no command can run meanwhile).
         unsafe { [*r, *r.add(1), *r.add(2)] }
     }
+
+    /// All rows as one `3 n` slice when they lie back to back (LIGGGHTS allocates its 2-d
+    /// per-atom arrays as one block, so this is the normal case): then a publish is one memcpy.
+    pub fn contiguous(&self) -> Option<&[f64]> {
+        let first = *self.rows.first()?;
+        // SAFETY: the check proves every row pointer is first + 3 i, so the n rows of 3 doubles
+        // each are one allocation of 3 n doubles, alive and unmodified while `self` borrows it.
+        back_to_back(self.rows).then(|| unsafe { std::slice::from_raw_parts(first as *const f64, 3 * self.rows.len()) })
+    }
+}
+
+/// Whether row i starts 3 i doubles after row 0 for every row (one block of n x 3).
+fn back_to_back(rows: &[*mut f64]) -> bool {
+    let Some(&first) = rows.first() else { return false };
+    rows.iter().enumerate().all(|(i, &r)| r == first.wrapping_add(3 * i))
 }
 
 /// Rows of an `n x 3` per-atom `double**` array, writable.
@@ -74,6 +89,14 @@ impl RowsMut<'_> {
             *r.add(1) = v[1];
             *r.add(2) = v[2];
         }
+    }
+
+    /// Like [`Rows::contiguous`], writable: an apply is one memcpy.
+    pub fn contiguous_mut(&mut self) -> Option<&mut [f64]> {
+        let first = *self.rows.first()?;
+        // SAFETY: as in `Rows::contiguous`; the `&mut Lammps` borrow behind this value makes the
+        // access exclusive.
+        back_to_back(self.rows).then(|| unsafe { std::slice::from_raw_parts_mut(first, 3 * self.rows.len()) })
     }
 }
 

@@ -157,8 +157,13 @@ impl Server {
         for (id, name) in [(ArrayId::X, "x"), (ArrayId::V, "v"), (ArrayId::Omega, "omega")] {
             if let Some(dst) = seg.f64s_mut(id) {
                 let src = lmp.atom_vec3(name)?.ok_or(BridgeError::MissingAtomArray(name))?;
-                for (i, row) in dst[..3 * n].chunks_exact_mut(3).enumerate() {
-                    row.copy_from_slice(&src.get(i));
+                match src.contiguous() {
+                    Some(all) => dst[..3 * n].copy_from_slice(&all[..3 * n]),
+                    None => {
+                        for (i, row) in dst[..3 * n].chunks_exact_mut(3).enumerate() {
+                            row.copy_from_slice(&src.get(i));
+                        }
+                    }
                 }
             }
         }
@@ -191,6 +196,12 @@ impl Server {
             let Some(src) = seg.f64s(id) else { continue };
             let mut dst = lmp.fix_vec3_mut(fix)?.ok_or(BridgeError::NoForceFix { what, fix })?;
             self.delta.clear();
+            if !fold {
+                if let Some(all) = dst.contiguous_mut() {
+                    all[..3 * n].copy_from_slice(&src[..3 * n]);
+                    continue;
+                }
+            }
             for i in 0..n {
                 let new = [src[3 * i], src[3 * i + 1], src[3 * i + 2]];
                 if fold {
@@ -215,8 +226,13 @@ impl Server {
         if let Some(src) = seg.f64s(FLUID_VELOCITY.0) {
             let fix = FLUID_VELOCITY.1;
             let mut dst = lmp.fix_vec3_mut(fix)?.ok_or(BridgeError::NoImplicitFix { fix })?;
-            for i in 0..n {
-                dst.set(i, [src[3 * i], src[3 * i + 1], src[3 * i + 2]]);
+            match dst.contiguous_mut() {
+                Some(all) => all[..3 * n].copy_from_slice(&src[..3 * n]),
+                None => {
+                    for i in 0..n {
+                        dst.set(i, [src[3 * i], src[3 * i + 1], src[3 * i + 2]]);
+                    }
+                }
             }
         }
         seg.header_mut().peer_copy_seconds += t0.elapsed().as_secs_f64();

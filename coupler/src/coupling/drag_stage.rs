@@ -7,6 +7,11 @@
 use super::fluid_at::FluidAt;
 use crate::drag::{DragInput, DragLaw};
 use crate::voidfraction::Spheres;
+use rayon::prelude::*;
+
+/// Below this many spheres per rayon task the split costs more than it saves (a drag law call
+/// is ~20-50 ns).
+pub(super) const PAR_MIN_SPHERES: usize = 2048;
 
 /// What the drag stage reads, per sphere (all slices of the step's sphere count).
 pub(super) struct DragInputs<'a> {
@@ -68,20 +73,22 @@ pub(super) struct SphereDrag {
 impl DragStage for SphereDrag {
     fn compute(&mut self, inp: &DragInputs<'_>, out: &mut DragOutput) -> Result<(), super::CouplingError> {
         let (s, fl) = (&inp.spheres, inp.fluid);
-        for i in 0..s.len() {
+        let (law, reconstructs) = (&*self.law, self.reconstructs);
+        // Spheres are independent: rayon across them gives the same bits as a serial loop.
+        (&mut out.k[..], &mut out.force[..], &mut out.remainder[..]).into_par_iter().enumerate().with_min_len(PAR_MIN_SPHERES).for_each(|(i, (k_out, f_out, rem_out))| {
             if inp.cells[i].is_none() {
-                continue;
+                return;
             }
             let (uf, v) = (fl.uf[i], s.v[i]);
             let ur = [uf[0] - v[0], uf[1] - v[1], uf[2] - v[2]];
-            let k = self.law.coefficient(&DragInput { d: 2.0 * s.r[i], eps: inp.sphere_eps[i], ur, rho_f: inp.rho, nu: fl.nu[i] });
-            out.k[i] = k;
-            out.force[i] = ur.map(|u| k * u);
-            if self.reconstructs {
+            let k = law.coefficient(&DragInput { d: 2.0 * s.r[i], eps: inp.sphere_eps[i], ur, rho_f: inp.rho, nu: fl.nu[i] });
+            *k_out = k;
+            *f_out = ur.map(|u| k * u);
+            if reconstructs {
                 let uc = fl.u_cells[i];
-                out.remainder[i] = [k * (uf[0] - uc[0]), k * (uf[1] - uc[1]), k * (uf[2] - uc[2])];
+                *rem_out = [k * (uf[0] - uc[0]), k * (uf[1] - uc[1]), k * (uf[2] - uc[2])];
             }
-        }
+        });
         Ok(())
     }
 

@@ -6,7 +6,9 @@
 //! implicit exchange then balances the drag exactly) or a limited linear reconstruction
 //! ("linear", whose difference to the weighted value reaches the fluid explicitly).
 
+use super::drag_stage::PAR_MIN_SPHERES;
 use super::{CouplingError, FluidState};
+use rayon::prelude::*;
 use crate::case::Interpolation;
 use crate::forces::Needs;
 use crate::mesh::{GaussGradient, PolyMesh};
@@ -97,8 +99,11 @@ impl FluidAt {
         if self.interpolation == Interpolation::Linear {
             self.prepare_linear(mesh, f)?;
         }
-        for i in 0..n {
-            let Some(c) = cells[i] else { continue };
+        let (mut u_cells, mut uf, mut nu) = (std::mem::take(&mut self.u_cells), std::mem::take(&mut self.uf), std::mem::take(&mut self.nu));
+        let this = &*self;
+        // Spheres are independent (each sums its own cells in map order): same bits as serial.
+        (&mut u_cells[..], &mut uf[..], &mut nu[..]).into_par_iter().enumerate().with_min_len(PAR_MIN_SPHERES).for_each(|(i, (uc_out, uf_out, nu_out))| {
+            let Some(c) = cells[i] else { return };
             let (cs, ws) = map.sphere(i);
             let mut u = [0.0; 3];
             for (&cc, &w) in cs.iter().zip(ws) {
@@ -107,13 +112,14 @@ impl FluidAt {
                     u[k] += w * uc[k];
                 }
             }
-            self.u_cells[i] = u;
-            self.uf[i] = match self.interpolation {
+            *uc_out = u;
+            *uf_out = match this.interpolation {
                 Interpolation::Cell => u,
-                Interpolation::Linear => self.linear_u(mesh, f, c, x[i]),
+                Interpolation::Linear => this.linear_u(mesh, f, c, x[i]),
             };
-            self.nu[i] = f.nu.get(c).copied().unwrap_or(0.0);
-        }
+            *nu_out = f.nu.get(c).copied().unwrap_or(0.0);
+        });
+        (self.u_cells, self.uf, self.nu) = (u_cells, uf, nu);
         Ok(())
     }
 

@@ -293,9 +293,10 @@ impl Coupling {
         let t = &mut self.times;
 
         // Previous cells are the hints (rows keep their order between steps unless LIGGGHTS
-        // re-sorts, in which case a hint is only slower, never wrong).
+        // re-sorts, in which case a hint is only slower, never wrong). Each point's cell is
+        // found independently: rayon gives the serial answer.
         self.cell.resize(n, None);
-        let outside = timed(&mut t.locate, || self.locator.locate_many(&p.x, &mut self.cell));
+        let outside = timed(&mut t.locate, || self.locator.par_locate_many(&p.x, &mut self.cell));
         let report = timed(&mut t.void_fraction, || {
             self.void_fraction.compute(&self.mesh, &self.locator, &spheres, &self.cell, &mut self.map, &mut self.vf)
         })?;
@@ -368,14 +369,20 @@ impl Coupling {
     /// Force (and, with momentum = "implicit_particle", the drag coefficient, the fluid velocity
     /// at each sphere and Force without the drag, which LIGGGHTS integrates itself) and Torque.
     pub fn write_dem(&self, seg: &mut Segment) {
+        self.write_dem_rows(seg, 0..self.force.len());
+    }
+
+    /// As [`Coupling::write_dem`] for the spheres `rows` of the last compute, into rows 0.. of
+    /// `seg` (one DEM rank's channel).
+    pub fn write_dem_rows(&self, seg: &mut Segment, rows: std::ops::Range<usize>) {
         if self.drag_on_dem_side() {
-            write_vec3(seg, ArrayId::Force, &self.nondrag_force);
-            write_f64(seg, ArrayId::DragCoefficient, &self.drag_out.k);
-            write_vec3(seg, ArrayId::FluidVelocity, &self.fluid_at.uf);
+            write_vec3(seg, ArrayId::Force, clip(&self.nondrag_force, &rows));
+            write_f64(seg, ArrayId::DragCoefficient, clip(&self.drag_out.k, &rows));
+            write_vec3(seg, ArrayId::FluidVelocity, clip(&self.fluid_at.uf, &rows));
         } else {
-            write_vec3(seg, ArrayId::Force, &self.force);
+            write_vec3(seg, ArrayId::Force, clip(&self.force, &rows));
         }
-        write_vec3(seg, ArrayId::Torque, &self.torque);
+        write_vec3(seg, ArrayId::Torque, clip(&self.torque, &rows));
     }
 
     pub fn write_fluid(&self, seg: &mut Segment) {
@@ -384,6 +391,11 @@ impl Coupling {
         write_vec3(seg, ArrayId::Us, &self.exchange.fields.us);
         write_vec3(seg, ArrayId::FExplicit, &self.exchange.fields.f_explicit);
     }
+}
+
+/// `v[rows]`, cut to what `v` has (an array the case does not fill is empty).
+fn clip<'a, T>(v: &'a [T], rows: &std::ops::Range<usize>) -> &'a [T] {
+    &v[rows.start.min(v.len())..rows.end.min(v.len())]
 }
 
 pub use voidfraction::sphere_volume;

@@ -68,7 +68,29 @@ impl Particles {
         copy_f64(seg, ArrayId::ClumpMass, nc, &mut c.mass);
         c.quat.clear();
         if let Some(a) = seg.f64s(ArrayId::ClumpOrientation) {
-            c.quat.extend(a[..(4 * nc).min(a.len())].chunks_exact(4).map(|q| [q[0], q[1], q[2], q[3]]));
+            c.quat.extend_from_slice(a[..(4 * nc).min(a.len())].as_chunks::<4>().0);
+        }
+    }
+}
+
+impl Particles {
+    /// The spheres of several DEM ranks, back to back in rank order (`rows` = where each rank's
+    /// rows land). Clumps are read from the first segment only (clumps across ranks are refused
+    /// before the run).
+    pub fn read_ranks<'a>(&mut self, mut segs: impl Iterator<Item = (&'a Segment, std::ops::Range<usize>)>) {
+        let Some((first, rows)) = segs.next() else {
+            *self = Particles::default();
+            return;
+        };
+        self.read_from(first, rows.len());
+        for (seg, rows) in segs {
+            let n = rows.len().min(seg.capacity());
+            append_i32(seg, ArrayId::Id, n, &mut self.id);
+            append_f64(seg, ArrayId::Radius, n, &mut self.radius);
+            append_vec3(seg, ArrayId::X, n, &mut self.x);
+            append_vec3(seg, ArrayId::V, n, &mut self.v);
+            append_vec3(seg, ArrayId::Omega, n, &mut self.omega);
+            append_i32(seg, ArrayId::Molecule, n, &mut self.molecule);
         }
     }
 }
@@ -97,20 +119,33 @@ impl FluidState {
 
 pub(super) fn copy_f64(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<f64>) {
     out.clear();
+    append_f64(seg, id, n, out);
+}
+
+pub(super) fn copy_vec3(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<[f64; 3]>) {
+    out.clear();
+    append_vec3(seg, id, n, out);
+}
+
+pub(super) fn copy_i32(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<i32>) {
+    out.clear();
+    append_i32(seg, id, n, out);
+}
+
+fn append_f64(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<f64>) {
     if let Some(a) = seg.f64s(id) {
         out.extend_from_slice(&a[..n.min(a.len())]);
     }
 }
 
-pub(super) fn copy_vec3(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<[f64; 3]>) {
-    out.clear();
+fn append_vec3(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<[f64; 3]>) {
     if let Some(a) = seg.f64s(id) {
-        out.extend(a[..(3 * n).min(a.len())].chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
+        // One memcpy: the channel's rows are already [f64; 3] back to back.
+        out.extend_from_slice(a[..(3 * n).min(a.len())].as_chunks::<3>().0);
     }
 }
 
-pub(super) fn copy_i32(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<i32>) {
-    out.clear();
+fn append_i32(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<i32>) {
     if let Some(a) = seg.i32s(id) {
         out.extend_from_slice(&a[..n.min(a.len())]);
     }
@@ -118,9 +153,9 @@ pub(super) fn copy_i32(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<i32>)
 
 pub(super) fn write_vec3(seg: &mut Segment, id: ArrayId, src: &[[f64; 3]]) {
     if let Some(a) = seg.f64s_mut(id) {
-        for (dst, s) in a.chunks_exact_mut(3).zip(src) {
-            dst.copy_from_slice(s);
-        }
+        let flat = src.as_flattened();
+        let m = flat.len().min(a.len() / 3 * 3);
+        a[..m].copy_from_slice(&flat[..m]);
     }
 }
 

@@ -509,3 +509,63 @@ fn linear_interpolation_is_exact_for_a_linear_field_inside() {
     assert_eq!(c2.fluid_at.uf[0], f.u[cell]);
 }
 
+
+/// A scene big enough that rayon splits every per-sphere stage (PAR_MIN_SPHERES rows a task).
+fn big_scene(c: &Coupling, n: usize) -> (Particles, FluidState) {
+    let (_, f) = scene(c);
+    let mut s = 11u64;
+    let mut p = Particles::default();
+    for i in 0..n {
+        p.id.push(i as i32);
+        p.radius.push(1e-4 + 1e-4 * lcg(&mut s));
+        p.x.push([0.01 * lcg(&mut s), 0.01 * lcg(&mut s), 0.01 * lcg(&mut s)]);
+        p.v.push([lcg(&mut s) - 0.5, lcg(&mut s) - 0.5, lcg(&mut s) - 0.5]);
+    }
+    (p, f)
+}
+
+#[test]
+fn threads_do_not_change_a_single_bit() {
+    // The per-sphere stages run on rayon; each sphere's arithmetic is the serial one, so one
+    // thread and four give identical forces and exchange fields (no tolerance).
+    for interp in ["cell", "linear"] {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let mut c = Coupling::new(&spec_vf_interp("divided", interp), mesh(), [0.0, 0.0, -9.81]).unwrap();
+                let (p, f) = big_scene(&c, 5 * drag_stage::PAR_MIN_SPHERES + 17);
+                c.compute(&p, &f).unwrap();
+                (c.force.clone(), c.drag_out.k.clone(), c.exchange.fields.ksl.clone(), c.exchange.fields.f_explicit.clone(), c.cell.clone())
+            })
+        };
+        let (one, four) = (run(1), run(4));
+        assert!(one == four, "{interp}: results differ between 1 and 4 threads");
+    }
+}
+
+#[test]
+fn each_rank_gets_back_the_forces_of_its_own_rows() {
+    use tandem_channel::{ArraySpec, PeerKind};
+    let mut c = Coupling::new(&spec("implicit"), mesh(), [0.0, 0.0, -9.81]).unwrap();
+    let (p, f) = scene(&c);
+    // Two ranks' channels holding rows 0..120 and 120..300 of the scene.
+    let arrays: Vec<ArraySpec> = c.dem_arrays().into_iter().map(ArraySpec).collect();
+    let split = 120;
+    let mut segs: Vec<Segment> = (0..2).map(|r| Segment::create(&format!("/tandem-unit-{}-{r}", std::process::id()), PeerKind::Dem, 400, &arrays).unwrap()).collect();
+    for (seg, rows) in segs.iter_mut().zip([0..split, split..p.len()]) {
+        seg.i32s_mut(ArrayId::Id).unwrap()[..rows.len()].copy_from_slice(&p.id[rows.clone()]);
+        seg.f64s_mut(ArrayId::Radius).unwrap()[..rows.len()].copy_from_slice(&p.radius[rows.clone()]);
+        seg.f64s_mut(ArrayId::X).unwrap()[..3 * rows.len()].copy_from_slice(p.x[rows.clone()].as_flattened());
+        seg.f64s_mut(ArrayId::V).unwrap()[..3 * rows.len()].copy_from_slice(p.v[rows.clone()].as_flattened());
+    }
+    let ranges = [0..split, split..p.len()];
+    let mut gathered = Particles::default();
+    gathered.read_ranks(segs.iter().zip(ranges.clone()));
+    assert_eq!((gathered.id.clone(), gathered.x.clone(), gathered.v.clone()), (p.id.clone(), p.x.clone(), p.v.clone()));
+    c.compute(&gathered, &f).unwrap();
+    for (seg, rows) in segs.iter_mut().zip(ranges) {
+        c.write_dem_rows(seg, rows.clone());
+        let back = &seg.f64s(ArrayId::Force).unwrap()[..3 * rows.len()];
+        assert_eq!(back, c.particle_forces()[rows].as_flattened());
+    }
+}

@@ -301,9 +301,11 @@ impl CellLocator {
     /// Parallel [`locate_many`](Self::locate_many) (rayon).
     pub fn par_locate_many(&self, points: &[[f64; 3]], cells: &mut [Option<usize>]) -> usize {
         use rayon::prelude::*;
+        // A hinted locate is ~30 ns: smaller tasks than this cost more to hand out than to run.
         points
             .par_iter()
             .zip(cells.par_iter_mut())
+            .with_min_len(1024)
             .map(|(p, c)| {
                 *c = self.locate_with_hint(*p, *c);
                 usize::from(c.is_none())
