@@ -11,5 +11,5 @@ mod link;
 mod segment;
 
 pub use layout::{ArrayId, Direction, ElemType, Header, Kind, Message, PeerKind};
-pub use link::{Link, LinkError, ENV_CHANNEL_FD};
+pub use link::{rank_name, Link, LinkError, Listener, ENV_CHANNEL_FD, ENV_CHANNEL_SOCKET};
 pub use segment::{ArraySpec, Segment, SegmentError, ENV_SHM};

@@ -12,6 +12,11 @@ use std::time::{Duration, Instant};
 /// Environment variable holding the peer's inherited socket descriptor number.
 pub const ENV_CHANNEL_FD: &str = "TANDEM_CHANNEL_FD";
 
+/// Environment variable holding the abstract Unix socket name a peer started under mpirun
+/// connects to (mpirun does not pass inherited descriptors on to its ranks, but it passes the
+/// environment). Rank r connects to `<name>.r<r>`: [`rank_name`].
+pub const ENV_CHANNEL_SOCKET: &str = "TANDEM_CHANNEL_SOCKET";
+
 /// Waits are cut into slices this long so that an interrupt (Ctrl-C) is noticed promptly.
 const POLL_SLICE: Duration = Duration::from_millis(50);
 
@@ -31,6 +36,60 @@ pub enum LinkError {
 
 pub struct Link {
     stream: UnixStream,
+}
+
+/// The name of rank `rank`'s own channel: its abstract socket (`base` from
+/// [`ENV_CHANNEL_SOCKET`]) and its segment (`base` from `TANDEM_SHM`). Abstract socket names
+/// live in the kernel only: nothing is left on disk by a crash.
+pub fn rank_name(base: &str, rank: usize) -> String {
+    format!("{base}.r{rank}")
+}
+
+/// The coupler's end of one rank's channel before the rank has connected.
+pub struct Listener {
+    listener: std::os::unix::net::UnixListener,
+    name: String,
+}
+
+impl Listener {
+    /// Listens on the abstract Unix socket `name` (see [`rank_name`]).
+    pub fn bind(name: &str) -> Result<Listener, LinkError> {
+        use std::os::linux::net::SocketAddrExt;
+        let addr = std::os::unix::net::SocketAddr::from_abstract_name(name.as_bytes())?;
+        let listener = std::os::unix::net::UnixListener::bind_addr(&addr)?;
+        listener.set_nonblocking(true)?;
+        Ok(Listener { listener, name: name.to_string() })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Waits for the rank to connect; `alive` is asked between polls so that a launcher that
+    /// died before connecting ends the wait (as EOF would) instead of running into `timeout`.
+    pub fn accept_within(&self, timeout: Duration, interrupt: Option<&AtomicBool>, alive: &mut dyn FnMut() -> bool) -> Result<Link, LinkError> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            match self.listener.accept() {
+                Ok((stream, _)) => {
+                    stream.set_nonblocking(false)?;
+                    return Ok(Link { stream });
+                }
+                Err(e) if e.kind() == ErrorKind::WouldBlock || e.kind() == ErrorKind::Interrupted => {}
+                Err(e) => return Err(e.into()),
+            }
+            if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                return Err(LinkError::Interrupted);
+            }
+            if !alive() {
+                return Err(LinkError::PeerClosed);
+            }
+            if Instant::now() >= deadline {
+                return Err(LinkError::TimedOut(timeout));
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
 }
 
 impl Link {
@@ -57,6 +116,16 @@ impl Link {
         // Keep it out of anything this peer may exec in turn.
         // SAFETY: plain fcntl on our own descriptor.
         unsafe { libc::fcntl(fd, libc::F_SETFD, libc::FD_CLOEXEC) };
+        Ok(Link { stream })
+    }
+
+    /// The peer side under mpirun: connects to the abstract socket of `rank`, named from
+    /// [`ENV_CHANNEL_SOCKET`].
+    pub fn connect_rank(rank: usize) -> Result<Link, LinkError> {
+        use std::os::linux::net::SocketAddrExt;
+        let base = std::env::var(ENV_CHANNEL_SOCKET).map_err(|_| LinkError::Env { var: ENV_CHANNEL_SOCKET, what: "not set".into() })?;
+        let addr = std::os::unix::net::SocketAddr::from_abstract_name(rank_name(&base, rank).as_bytes())?;
+        let stream = UnixStream::connect_addr(&addr)?;
         Ok(Link { stream })
     }
 
@@ -122,6 +191,27 @@ mod tests {
     fn silent_peer_times_out() {
         let (mut a, _b) = Link::pair().unwrap();
         assert!(matches!(a.recv(Duration::from_millis(120), None), Err(LinkError::TimedOut(_))));
+    }
+
+    #[test]
+    fn a_rank_reaches_its_own_listener() {
+        let base = format!("tandem-test-{}", std::process::id());
+        let l = Listener::bind(&rank_name(&base, 1)).unwrap();
+        // Only this test reads the variable, so setting it cannot race another test.
+        std::env::set_var(ENV_CHANNEL_SOCKET, &base);
+        let mut peer = Link::connect_rank(1).unwrap();
+        let mut ours = l.accept_within(Duration::from_secs(5), None, &mut || true).unwrap();
+        peer.send(Message { kind: Kind::Hello as u32, status: 0, value: 7 }).unwrap();
+        assert_eq!(ours.recv(Duration::from_secs(1), None).unwrap().value, 7);
+        assert!(Link::connect_rank(0).is_err(), "rank 0 has no listener");
+    }
+
+    #[test]
+    fn a_launcher_that_died_ends_the_accept() {
+        let l = Listener::bind(&format!("tandem-test-dead-{}", std::process::id())).unwrap();
+        let t = Instant::now();
+        assert!(matches!(l.accept_within(Duration::from_secs(10), None, &mut || false), Err(LinkError::PeerClosed)));
+        assert!(t.elapsed() < Duration::from_secs(1));
     }
 
     #[test]

@@ -219,6 +219,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Check { case } => {
             let c = tandem::models::load_case(&case)?;
             schedule::preflight::check(&c)?;
+            schedule::dem_ranks::check(&c)?;
             println!("{}: ok ({} force models, end time {} s)", case.display(), c.spec.forces.len(), c.spec.coupling.end_time);
             Ok(())
         }

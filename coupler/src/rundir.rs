@@ -142,13 +142,17 @@ pub fn align_control_dict(fluid: &Path, dt: Option<f64>, end_time: f64) -> Resul
     Ok(changes)
 }
 
-/// tandem runs LIGGGHTS on one rank: a `processors` grid of more than one rank in the copied
-/// DEM scripts is set to `1 1 1` (listed as a translation).
-pub fn serial_processors(dem: &Path) -> Vec<String> {
+/// Scripts LIGGGHTS runs on one rank: a `processors` grid of more than one rank in the copied
+/// DEM scripts is set to `1 1 1` (listed as a translation), except in `keep` (the coupled
+/// script of a run with dem.ranks > 1, whose grid was checked against the ranks).
+pub fn serial_processors(dem: &Path, keep: Option<&Path>) -> Vec<String> {
     let mut changes = Vec::new();
     let Ok(entries) = std::fs::read_dir(dem) else { return changes };
     for e in entries.flatten() {
         let path = e.path();
+        if keep.is_some_and(|k| k == path) {
+            continue;
+        }
         let name = e.file_name().to_string_lossy().into_owned();
         if !path.is_file() || !(name.starts_with("in.") || name.contains("liggghts")) {
             continue;

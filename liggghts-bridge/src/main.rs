@@ -11,7 +11,7 @@ mod serve;
 
 use error::BridgeError;
 use lammps::{Lammps, Output};
-use tandem_channel::{Link, Segment, ENV_SHM};
+use tandem_channel::{rank_name, Link, Segment, ENV_CHANNEL_SOCKET, ENV_SHM};
 
 fn main() {
     if let Err(e) = run() {
@@ -29,9 +29,11 @@ fn run() -> Result<(), BridgeError> {
     }
     let args = cli::parse(std::env::args().skip(1))?;
     // Attach to the coupler before starting LIGGGHTS, so a bad hand-over fails in milliseconds.
-    let channel = match &shm {
-        Some(name) => Some((Segment::open(name)?, Link::from_env()?)),
-        None => None,
+    let channel = match (&shm, mpi_rank()?) {
+        // Under mpirun every rank serves its own local spheres through a channel of its own.
+        (Some(name), Some(rank)) => Some((Segment::open(&rank_name(name, rank))?, Link::connect_rank(rank)?)),
+        (Some(name), None) => Some((Segment::open(name)?, Link::from_env()?)),
+        (None, _) => None,
     };
     // LIGGGHTS would exit(1) with a terse message on an unreadable script: check it here.
     std::fs::File::open(&args.script)
@@ -68,6 +70,23 @@ fn run() -> Result<(), BridgeError> {
 
 /// LIGGGHTS writes its screen through C stdio (buffered when stdout is a file): flush it so that
 /// our own messages land after it in a shared log.
+/// This process's rank when the coupler started it under mpirun (it then names the channel
+/// socket in the environment); the launcher's own variable says which rank we are (Open MPI,
+/// PMIx, MPICH/Hydra).
+fn mpi_rank() -> Result<Option<usize>, BridgeError> {
+    if std::env::var_os(ENV_CHANNEL_SOCKET).is_none() {
+        return Ok(None);
+    }
+    for var in ["OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"] {
+        if let Ok(v) = std::env::var(var) {
+            return v.trim().parse().map(Some).map_err(|_| BridgeError::Usage(format!("{var} = '{v}' is not a rank number")));
+        }
+    }
+    Err(BridgeError::Usage(format!(
+        "{ENV_CHANNEL_SOCKET} is set but no MPI rank variable (OMPI_COMM_WORLD_RANK, PMIX_RANK, PMI_RANK): start the bridge under mpirun"
+    )))
+}
+
 fn flush_c_stdio() {
     // SAFETY: fflush(NULL) flushes every open C output stream; no Rust state is involved.
     unsafe { libc::fflush(std::ptr::null_mut()) };

@@ -97,6 +97,15 @@ pub struct DemSpec {
     /// bridge; spheres only, not with implicit_particle).
     #[serde(default)]
     pub run_style: RunStyle,
+    /// MPI ranks LIGGGHTS runs on (`mpirun -np ranks liggghts-bridge ...`), each serving its own
+    /// spheres through a channel of its own; the script's `processors` grid must fit. 1: serial
+    /// (the script's grid is then rewritten to 1 1 1).
+    #[serde(default = "one_rank")]
+    pub ranks: usize,
+}
+
+fn one_rank() -> usize {
+    1
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]

@@ -470,7 +470,7 @@ pub fn import(dir: &Path) -> Result<Imported, ImportError> {
     let spec = CaseSpec {
         case: CaseMeta { name: name.clone(), description: format!("CFDEM case {} run unchanged", dir.display()) },
         fluid: FluidSpec { case_dir: cfd.clone(), rho, dt: None },
-        dem: DemSpec { run_style, script: dem_script.clone(), max_spheres: 1 << 20, init_script, commands, resume_script: None },
+        dem: DemSpec { run_style, script: dem_script.clone(), max_spheres: 1 << 20, init_script, commands, resume_script: None, ranks: 1 },
         coupling: CouplingSpec {
             interval,
             end_time,

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
-use tandem_channel::{Kind, Link, LinkError, Message, Segment, ENV_CHANNEL_FD, ENV_SHM};
+use tandem_channel::{rank_name, Kind, Link, LinkError, Listener, Message, Segment, ENV_CHANNEL_FD, ENV_CHANNEL_SOCKET, ENV_SHM};
 
 const TAIL_LINES: usize = 15;
 /// How long a peer that closed its channel gets to finish exiting before it is killed.
@@ -48,37 +48,66 @@ impl Peer {
             LinkError::Io(io) => spawn_err(io),
             other => spawn_err(std::io::Error::other(other.to_string())),
         })?;
-        let log = std::fs::OpenOptions::new().create(true).append(true).open(&spec.log).map_err(spawn_err)?;
-        let log2 = log.try_clone().map_err(spawn_err)?;
         let child_fd = child_end.as_raw_fd();
-        let mut cmd = Command::new(&spec.program);
-        cmd.args(&spec.args)
-            .current_dir(&spec.cwd)
-            .stdin(Stdio::null())
-            .stdout(Stdio::from(log))
-            .stderr(Stdio::from(log2))
-            .env(ENV_SHM, seg.name())
-            .env(ENV_CHANNEL_FD, child_fd.to_string());
-        for (k, v) in &spec.env {
-            cmd.env(k, v);
-        }
-        // SAFETY: only async-signal-safe libc calls between fork and exec.
-        unsafe {
-            cmd.pre_exec(move || {
-                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL, 0, 0, 0) != 0 {
-                    return Err(std::io::Error::last_os_error());
-                }
-                libc::setpgid(0, 0);
-                // The socket end must survive exec: clear close-on-exec on it alone.
-                if libc::fcntl(child_fd, libc::F_SETFD, 0) != 0 {
-                    return Err(std::io::Error::last_os_error());
-                }
-                Ok(())
-            });
-        }
+        let mut cmd = command(spec, &[(ENV_SHM, seg.name()), (ENV_CHANNEL_FD, &child_fd.to_string())], Some(child_fd)).map_err(spawn_err)?;
         let child = cmd.spawn().map_err(spawn_err)?;
         drop(child_end); // only the child holds it now: its death becomes EOF on our end
         Ok(Peer { label: spec.label.clone(), seg, child: Some(child), link, log: spec.log.clone(), hang, last_status: 0 })
+    }
+
+    /// Starts a launcher (mpirun) whose rank r attaches to `segs[r]` and connects to the
+    /// abstract socket `rank_name(socket, r)`; returns one peer per rank, rank 0 holding the
+    /// launcher. Waits for every rank to connect (a launcher that exits first ends the wait).
+    pub fn spawn_ranks(spec: &PeerSpec, segs: Vec<Segment>, shm_base: &str, socket: &str, hang: HangPolicy, startup: Duration, interrupt: Option<&AtomicBool>) -> Result<Vec<Peer>, PeerError> {
+        let spawn_err = |source| PeerError::Spawn { label: spec.label.clone(), program: spec.program.clone(), source };
+        let link_err = |e: LinkError| spawn_err(std::io::Error::other(e.to_string()));
+        let listeners: Vec<Listener> = (0..segs.len()).map(|r| Listener::bind(&rank_name(socket, r))).collect::<Result<_, _>>().map_err(link_err)?;
+        let mut cmd = command(spec, &[(ENV_SHM, shm_base), (ENV_CHANNEL_SOCKET, socket)], None).map_err(spawn_err)?;
+        let mut child = cmd.spawn().map_err(spawn_err)?;
+        let n = segs.len();
+        let mut links = Vec::with_capacity(n);
+        for (r, listener) in listeners.iter().enumerate() {
+            let mut alive = || matches!(child.try_wait(), Ok(None));
+            match listener.accept_within(startup, interrupt, &mut alive) {
+                Ok(link) => links.push(link),
+                Err(e) => {
+                    // Reap (or kill) the launcher before saying why: nothing outlives the error.
+                    let label = format!("{}, MPI rank {r} of {n}", spec.label);
+                    let end = Instant::now() + EXIT_GRACE;
+                    let status = loop {
+                        match child.try_wait() {
+                            Ok(Some(st)) => break Some(st),
+                            Ok(None) if Instant::now() < end && matches!(e, LinkError::PeerClosed) => std::thread::sleep(Duration::from_millis(10)),
+                            _ => break None,
+                        }
+                    };
+                    if status.is_none() {
+                        // SAFETY: plain kill(2) on the not yet reaped child's process group.
+                        unsafe { libc::kill(-(child.id() as i32), libc::SIGKILL) };
+                        let _ = child.kill();
+                        let _ = child.wait();
+                    }
+                    return Err(match (e, status) {
+                        (LinkError::Interrupted, _) => PeerError::Interrupted,
+                        (LinkError::PeerClosed, Some(st)) => PeerError::Died { label, status: format!("{st} before its channel was connected"), log: spec.log.clone(), tail: log_tail(&spec.log, TAIL_LINES) },
+                        (other, _) => PeerError::Protocol { label, what: format!("did not connect its channel: {other}") },
+                    });
+                }
+            }
+        }
+        let mut child = Some(child);
+        let peers = segs
+            .into_iter()
+            .zip(links)
+            .enumerate()
+            .map(|(r, (seg, link))| Peer { label: format!("{}, MPI rank {r} of {n}", spec.label), seg, child: child.take(), link, log: spec.log.clone(), hang: hang.clone(), last_status: 0 })
+            .collect();
+        Ok(peers)
+    }
+
+    /// Whether this peer holds the process (a rank other than 0 of an MPI peer does not).
+    pub fn holds_process(&self) -> bool {
+        self.child.is_some()
     }
 
     pub fn log_path(&self) -> &std::path::Path {
@@ -150,6 +179,20 @@ impl Peer {
         Ok(done.value)
     }
 
+    /// Counts a step's duration into the hang limit (a group that stepped its ranks itself).
+    pub(super) fn record_step(&mut self, took: Duration) {
+        self.hang.record_step(took);
+    }
+
+    /// How long a step may take before the peer counts as hung.
+    pub(super) fn hang_limit(&self) -> Duration {
+        self.hang.limit()
+    }
+
+    pub(super) fn link_fd(&self) -> i32 {
+        self.link.raw_fd()
+    }
+
     /// `status` of the last DONE (what the step did besides stepping).
     pub fn last_status(&self) -> i32 {
         self.last_status
@@ -167,7 +210,12 @@ impl Peer {
     pub fn stop(&mut self, limit: Duration) -> Result<(), PeerError> {
         self.send(Message::new(Kind::Stop, 0))?;
         self.expect_within(Kind::Bye, limit, None)?;
-        match self.wait_exit(Duration::from_secs(30)) {
+        self.await_exit(Duration::from_secs(30))
+    }
+
+    /// After BYE: the process exits with status 0 within `limit`, or is killed and reported.
+    pub(super) fn await_exit(&mut self, limit: Duration) -> Result<(), PeerError> {
+        match self.wait_exit(limit) {
             Some(st) if st.success() => Ok(()),
             Some(st) => Err(PeerError::Died {
                 label: self.label.clone(),
@@ -179,7 +227,7 @@ impl Peer {
                 self.kill();
                 Err(PeerError::Hung {
                     label: self.label.clone(),
-                    waited: Duration::from_secs(30),
+                    waited: limit,
                     why: "\n  (it said BYE but did not exit)".into(),
                     log: self.log.clone(),
                     tail: log_tail(&self.log, TAIL_LINES),
@@ -191,6 +239,7 @@ impl Peer {
     fn died(&mut self) -> PeerError {
         let status = match self.wait_exit(EXIT_GRACE) {
             Some(st) => st.to_string(),
+            None if self.child.is_none() => "this rank closed its channel (the MPI job is stopped)".into(),
             None => {
                 self.kill();
                 "closed its channel but did not exit; killed".into()
@@ -200,7 +249,7 @@ impl Peer {
     }
 
     /// Reaps the child if it exits within `grace`.
-    fn wait_exit(&mut self, grace: Duration) -> Option<std::process::ExitStatus> {
+    pub(super) fn wait_exit(&mut self, grace: Duration) -> Option<std::process::ExitStatus> {
         let child = self.child.as_mut()?;
         let end = Instant::now() + grace;
         loop {
@@ -218,6 +267,10 @@ impl Peer {
     /// Kills and reaps the child (no zombie, no orphan).
     pub fn kill(&mut self) {
         if let Some(mut child) = self.child.take() {
+            // The child leads its own process group (setpgid in spawn): the group takes a
+            // launcher's ranks along, should they outlive it a moment.
+            // SAFETY: plain kill(2); the child is not reaped yet, so its pid cannot be reused.
+            unsafe { libc::kill(-(child.id() as i32), libc::SIGKILL) };
             let _ = child.kill();
             let _ = child.wait();
         }
@@ -226,6 +279,38 @@ impl Peer {
     pub fn pid(&self) -> Option<u32> {
         self.child.as_ref().map(|c| c.id())
     }
+}
+
+/// The child's command: log as stdout and stderr, `vars` and the spec's environment, dies with
+/// us (PR_SET_PDEATHSIG), its own process group, and `keep_fd` surviving exec.
+fn command(spec: &PeerSpec, vars: &[(&str, &str)], keep_fd: Option<i32>) -> std::io::Result<Command> {
+    let log = std::fs::OpenOptions::new().create(true).append(true).open(&spec.log)?;
+    let log2 = log.try_clone()?;
+    let mut cmd = Command::new(&spec.program);
+    cmd.args(&spec.args).current_dir(&spec.cwd).stdin(Stdio::null()).stdout(Stdio::from(log)).stderr(Stdio::from(log2));
+    for (k, v) in vars {
+        cmd.env(k, v);
+    }
+    for (k, v) in &spec.env {
+        cmd.env(k, v);
+    }
+    // SAFETY: only async-signal-safe libc calls between fork and exec.
+    unsafe {
+        cmd.pre_exec(move || {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL, 0, 0, 0) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            libc::setpgid(0, 0);
+            // The socket end must survive exec: clear close-on-exec on it alone.
+            if let Some(fd) = keep_fd {
+                if libc::fcntl(fd, libc::F_SETFD, 0) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+            }
+            Ok(())
+        });
+    }
+    Ok(cmd)
 }
 
 impl Drop for Peer {

@@ -9,6 +9,7 @@
 
 mod accounting;
 mod dem_init;
+pub mod dem_ranks;
 mod dem_resume_script;
 mod disk;
 mod error;
@@ -28,7 +29,7 @@ use crate::binaries;
 use crate::case::{Case, DdtVoidfraction};
 use crate::coupling::{ClumpSetup, Coupling, FluidState, Particles};
 use crate::output::{self, liveness, ParticleFields, RunReport, Series, Status, Versions, WallTimes};
-use crate::peer::{self, HangPolicy, Peer, PeerError, PeerSpec};
+use crate::peer::{self, DemRanks, HangPolicy, Peer, PeerError, PeerSpec};
 use crate::rundir::RunDir;
 use finite::Writer;
 use monitors::MonitorSet;
@@ -71,6 +72,10 @@ pub struct RunOutcome {
 /// that cannot run as written is refused before the run directory is made.
 pub fn run_case(case: &Case, opts: &RunOptions, mut on_step: impl FnMut(&StepInfo)) -> Result<RunOutcome, RunError> {
     preflight::check(case)?;
+    dem_ranks::check(case)?;
+    if case.spec.dem.ranks > 1 {
+        dem_ranks::find_mpirun()?;
+    }
     let dem_dir = case.dem_script.parent().unwrap_or(Path::new("."));
     disk::check_room(&opts.out_dir, disk::tree_size(&case.fluid_dir) + disk::tree_size(dem_dir)).map_err(RunError::Disk)?;
     peer::remove_stale_segments();
@@ -204,7 +209,10 @@ fn drive(
 
     if resume.is_none() {
         report.translations = crate::rundir::align_control_dict(&dir.fluid, spec.fluid.dt, spec.coupling.end_time)?;
-        report.translations.extend(crate::rundir::serial_processors(&dir.dem));
+        // On several ranks the coupled script keeps the user's grid (checked before the run);
+        // everything else the bridge runs (an init script) runs serially.
+        let keep = (spec.dem.ranks > 1).then_some(dir.dem_script.as_path());
+        report.translations.extend(crate::rundir::serial_processors(&dir.dem, keep));
     }
     let _ = report.write(&dir.root);
     let mesh = fluid_start::prepare_mesh(&dir.fluid)?;
@@ -233,8 +241,15 @@ fn drive(
     } else {
         None
     };
-    let dem_seg = Segment::create(&peer::unique_segment_name("dem"), PeerKind::Dem, spec.dem.max_spheres, &dem_arrays)
-        .map_err(|e| RunError::Channel(e.to_string()))?;
+    let ranks = spec.dem.ranks;
+    let dem_base = peer::unique_segment_name("dem");
+    // One channel per rank (see peer::ranks); a serial run keeps the one it always had.
+    let dem_segs: Vec<Segment> = (0..ranks)
+        .map(|r| {
+            let name = if ranks == 1 { dem_base.clone() } else { tandem_channel::rank_name(&dem_base, r) };
+            Segment::create(&name, PeerKind::Dem, spec.dem.max_spheres, &dem_arrays).map_err(|e| RunError::Channel(e.to_string()))
+        })
+        .collect::<Result<_, _>>()?;
 
     let fluid_spec = PeerSpec {
         label: "OpenFOAM (tandemPisoFoam)".into(),
@@ -287,8 +302,15 @@ fn drive(
         } | if spec.coupling.solve_flow { 0 } else { flags::NO_FLOW_SOLVE }
             | if resume.is_some() { flags::RESUMED } else { 0 };
     }
-    let mut dem = Peer::spawn(&dem_spec, dem_seg, hang)?;
-    dem.seg.header_mut().substeps = spec.coupling.interval;
+    let mut dem = if ranks == 1 {
+        DemRanks::new(dem_spec.label.clone(), vec![Peer::spawn(&dem_spec, dem_segs.into_iter().next().ok_or_else(|| RunError::Channel("no DEM segment".into()))?, hang)?])
+    } else {
+        let mpirun = dem_ranks::find_mpirun()?;
+        let ranked = PeerSpec { args: dem_ranks::mpirun_args(ranks, &dem_spec.program, &dem_spec.args), program: mpirun, ..dem_spec.clone() };
+        let socket = peer::unique_segment_name("demsock");
+        DemRanks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, &dem_base, &socket, hang, startup, interrupt)?)
+    };
+    dem.set_substeps(spec.coupling.interval);
 
     // Both initialise at once; wait for each HELLO, then drop the names: from here on no crash
     // of anyone can leave a segment behind.
@@ -300,8 +322,8 @@ fn drive(
         }
         None => None,
     };
-    let dem_hello = dem.expect_within(Kind::Hello, startup, interrupt)?;
-    dem.seg.unlink();
+    dem.hello(startup, interrupt)?;
+    dem.unlink();
 
     if let Some(cells) = fluid_cells.filter(|c| *c as usize != n_cells) {
         return Err(RunError::Model(format!(
@@ -309,7 +331,7 @@ fn drive(
             dir.fluid.display()
         )));
     }
-    let dt_dem = dem.seg.header().dt;
+    let dt_dem = dem.first().header().dt;
     let dt_cfd = fluid.as_ref().map(|f| f.seg.header().dt).unwrap_or(spec.coupling.interval as f64 * dt_dem);
     if fluid.is_none() {
         report.translations.push("no listed force needs the fluid: OpenFOAM was not started (coupling step = interval * dt_DEM)".into());
@@ -367,14 +389,13 @@ fn drive(
 
     // Initial state: forces for the first DEM interval come from the initial particles and fluid
     // (a resumed run has them saved: they came from the fluid of the step before its state).
-    let n0 = dem_hello.value as usize;
     timed(&mut timers.exchange, || {
-        particles.read_from(&dem.seg, n0);
+        particles.read_ranks(dem.segments());
         if let Some(fluid) = fluid.as_ref() {
             fluid_state.read_from(&fluid.seg, n_cells);
         }
     });
-    finite::check(&dem.seg, Writer::Peer, n0, &dem_label, dem.seg.header().time, &|r| sphere_name(&particles, r))?;
+    check_dem(&dem, Writer::Peer, &dem_label, dem.first().header().time, &|r| sphere_name(&particles, r))?;
     if let Some(f) = fluid.as_ref() {
         finite::check(&f.seg, Writer::Peer, n_cells, fluid_label, t0, &|r| cell_name(&coupling, r))?;
     }
@@ -387,12 +408,12 @@ fn drive(
         }
     }
     timed(&mut timers.exchange, || {
-        coupling.write_dem(&mut dem.seg);
+        write_dem(&coupling, &mut dem);
         if let Some(fluid) = fluid.as_mut() {
             coupling.write_fluid(&mut fluid.seg);
         }
     });
-    finite::check(&dem.seg, Writer::Tandem, n0, &dem_label, t0, &|r| sphere_name(&particles, r))?;
+    check_dem(&dem, Writer::Tandem, &dem_label, t0, &|r| sphere_name(&particles, r))?;
     timers.setup = started.elapsed();
     report.spheres = particles.len() as u64;
     if resume.is_none() {
@@ -403,23 +424,23 @@ fn drive(
     let mut last_report = loop_start;
     let mut time = t0;
     for k in k0..steps {
-        let n = timed(&mut timers.dem, || dem.step(k, interrupt))? as usize;
-        rebook_peer_copy(&mut timers.dem, &mut timers.exchange, &mut dem_copy, dem.seg.header().peer_copy_seconds);
-        timed(&mut timers.exchange, || particles.read_from(&dem.seg, n));
-        let dem_time = dem.seg.header().time;
-        finite::check(&dem.seg, Writer::Peer, n, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
+        timed(&mut timers.dem, || dem.step(k, interrupt))?;
+        rebook_peer_copy(&mut timers.dem, &mut timers.exchange, &mut dem_copy, dem.peer_copy_seconds());
+        timed(&mut timers.exchange, || particles.read_ranks(dem.segments()));
+        let dem_time = dem.first().header().time;
+        check_dem(&dem, Writer::Peer, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
         let stats = timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state))
             .map_err(|e| RunError::Model(e.to_string()))?;
         timers.coupling_stages = coupling.stage_times();
         let f = accounting.observe(dem_time, &particles.id, &particles.x, coupling.sphere_cells()).map_err(RunError::Model)?;
         particle_findings(case, report, f)?;
         timed(&mut timers.exchange, || {
-            coupling.write_dem(&mut dem.seg);
+            write_dem(&coupling, &mut dem);
             if let Some(fluid) = fluid.as_mut() {
                 coupling.write_fluid(&mut fluid.seg);
             }
         });
-        finite::check(&dem.seg, Writer::Tandem, n, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
+        check_dem(&dem, Writer::Tandem, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
         let mut wrote = false;
         if let Some(fluid) = fluid.as_mut() {
             finite::check(&fluid.seg, Writer::Tandem, n_cells, fluid_label, dem_time, &|r| cell_name(&coupling, r))?;
@@ -495,6 +516,21 @@ fn drive(
     }
     if spec.output.fluid_vtk && fluid.is_some() {
         fluid_start::foam_to_vtk(&dir.fluid)?;
+    }
+    Ok(())
+}
+
+/// Forces (and what else the DEM takes) into each rank's channel, its own rows only.
+fn write_dem(coupling: &Coupling, dem: &mut DemRanks) {
+    for (seg, rows) in dem.segments_mut() {
+        coupling.write_dem_rows(seg, rows);
+    }
+}
+
+/// The non-finite check of every rank's rows; `name` takes the gathered row.
+fn check_dem(dem: &DemRanks, writer: Writer, label: &str, time: f64, name: &dyn Fn(usize) -> String) -> Result<(), RunError> {
+    for (seg, rows) in dem.segments() {
+        finite::check(seg, writer, rows.len(), label, time, &|r| name(rows.start + r))?;
     }
     Ok(())
 }

@@ -1,0 +1,204 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//! The DEM peer as one or more MPI ranks, each with a channel of its own (segment + socket).
+//!
+//! Why a channel per rank rather than one segment with per-rank row ranges: a rank's row count
+//! changes every interval (spheres migrate), so a shared segment needs the ranks to agree on
+//! offsets after each run (an MPI_Exscan in the bridge, binding it to one MPI's ABI) and a
+//! barrier before the coupler may read; with a channel each, a rank publishes its local rows
+//! and says DONE on its own socket, the coupler reads the segments back to back in rank order,
+//! and idle ranks block in a socket read (no MPI busy-polling on the core OpenFOAM needs). A
+//! rank that dies is EOF on its own socket, which names it. The serial run is the case of one
+//! rank, with the descriptor-passing launch it always had.
+//!
+//! Spheres migrate between ranks only inside a `run`; forces are written back into the rows of
+//! the rank and order they were published in, so the coupler never needs to know a sphere's
+//! rank: it matches by the global atom id wherever it keeps state across steps.
+
+use super::{Peer, PeerError};
+use std::ops::Range;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+use tandem_channel::{Kind, Message, Segment};
+
+/// How long the launcher gets to report which rank died (mpirun prints it) before it is killed.
+const LAUNCHER_GRACE: Duration = Duration::from_secs(3);
+
+pub struct DemRanks {
+    /// Rank order; the first holds the process (the bridge, or mpirun).
+    peers: Vec<Peer>,
+    /// Rows each rank published last.
+    counts: Vec<usize>,
+    pub label: String,
+}
+
+impl DemRanks {
+    pub fn new(label: String, peers: Vec<Peer>) -> DemRanks {
+        let counts = vec![0; peers.len()];
+        DemRanks { peers, counts, label }
+    }
+
+    pub fn ranks(&self) -> usize {
+        self.peers.len()
+    }
+
+    /// Each rank's segment with the range of the gathered rows that are its own.
+    pub fn segments(&self) -> impl Iterator<Item = (&Segment, Range<usize>)> {
+        let mut start = 0;
+        self.peers.iter().zip(&self.counts).map(move |(p, &n)| {
+            start += n;
+            (&p.seg, start - n..start)
+        })
+    }
+
+    /// As [`DemRanks::segments`], writable.
+    pub fn segments_mut(&mut self) -> impl Iterator<Item = (&mut Segment, Range<usize>)> {
+        let mut start = 0;
+        self.peers.iter_mut().zip(&self.counts).map(move |(p, &n)| {
+            start += n;
+            (&mut p.seg, start - n..start)
+        })
+    }
+
+    /// Rank 0's segment: the header values every rank agrees on (time, dt).
+    pub fn first(&self) -> &Segment {
+        &self.peers[0].seg
+    }
+
+    pub fn set_substeps(&mut self, n: u64) {
+        for p in &mut self.peers {
+            p.seg.header_mut().substeps = n;
+        }
+    }
+
+    /// The bridges' cumulative copy time: the ranks copy at the same time, so the slowest.
+    pub fn peer_copy_seconds(&self) -> f64 {
+        self.peers.iter().map(|p| p.seg.header().peer_copy_seconds).fold(0.0, f64::max)
+    }
+
+    /// Drops the segment names (after HELLO: from then on a crash cannot leave one behind).
+    pub fn unlink(&mut self) {
+        for p in &mut self.peers {
+            p.seg.unlink();
+        }
+    }
+
+    /// Waits for every rank's HELLO; returns the total rows.
+    pub fn hello(&mut self, timeout: Duration, interrupt: Option<&AtomicBool>) -> Result<usize, PeerError> {
+        self.gather(Kind::Hello, Some(timeout), interrupt)
+    }
+
+    /// STEP to every rank (they run the interval together), DONE from every rank; the total rows.
+    pub fn step(&mut self, index: u64, interrupt: Option<&AtomicBool>) -> Result<usize, PeerError> {
+        if self.peers.len() == 1 {
+            self.counts[0] = self.peers[0].step(index, interrupt)? as usize;
+            return Ok(self.counts[0]);
+        }
+        let started = Instant::now();
+        for r in 0..self.peers.len() {
+            self.peers[r].seg.header_mut().step = index;
+            let sent = self.peers[r].send(Message::new(Kind::Step, index));
+            sent.map_err(|e| self.fail(e))?;
+        }
+        let n = self.gather(Kind::Done, None, interrupt)?;
+        for p in &mut self.peers {
+            p.record_step(started.elapsed());
+        }
+        Ok(n)
+    }
+
+    /// A LIGGGHTS command on every rank (commands are collective); the total rows after it.
+    pub fn execute(&mut self, command: &str, interrupt: Option<&AtomicBool>) -> Result<usize, PeerError> {
+        if self.peers.len() == 1 {
+            self.counts[0] = self.peers[0].execute(command, interrupt)? as usize;
+            return Ok(self.counts[0]);
+        }
+        for r in 0..self.peers.len() {
+            self.peers[r].seg.set_message(command);
+            let sent = self.peers[r].send(Message::new(Kind::Execute, 0));
+            sent.map_err(|e| self.fail(e))?;
+        }
+        self.gather(Kind::Done, None, interrupt)
+    }
+
+    /// STOP to every rank, BYE from every rank, then the process's exit.
+    pub fn stop(&mut self, limit: Duration) -> Result<(), PeerError> {
+        if self.peers.len() == 1 {
+            return self.peers[0].stop(limit);
+        }
+        for r in 0..self.peers.len() {
+            let sent = self.peers[r].send(Message::new(Kind::Stop, 0));
+            sent.map_err(|e| self.fail(e))?;
+        }
+        self.gather(Kind::Bye, Some(limit), None)?;
+        self.peers[0].await_exit(Duration::from_secs(30))
+    }
+
+    /// Waits for `kind` from every rank, in whatever order they answer (a dead rank is seen as
+    /// soon as its socket closes, not after the ranks before it); sets the row counts.
+    fn gather(&mut self, kind: Kind, timeout: Option<Duration>, interrupt: Option<&AtomicBool>) -> Result<usize, PeerError> {
+        if self.peers.len() == 1 {
+            let p = &mut self.peers[0];
+            let m = match timeout {
+                Some(t) => p.expect_within(kind, t, interrupt)?,
+                None => p.expect(kind, interrupt)?,
+            };
+            self.counts[0] = m.value as usize;
+            return Ok(self.counts[0]);
+        }
+        let limit = timeout.unwrap_or_else(|| self.peers[0].hang_limit());
+        let deadline = Instant::now() + limit;
+        let mut pending: Vec<usize> = (0..self.peers.len()).collect();
+        while !pending.is_empty() {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let ready = wait_readable(&self.peers, &pending, left.min(Duration::from_millis(50)));
+            if ready.is_empty() {
+                if left.is_zero() || interrupt.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+                    // The rank that is late takes the hang report (its wait then ends at once).
+                    let r = pending[0];
+                    let got = self.peers[r].expect_within(kind, Duration::from_millis(1), interrupt);
+                    return Err(self.fail(got.err().unwrap_or(PeerError::Interrupted)));
+                }
+                continue;
+            }
+            for r in ready {
+                let got = self.peers[r].expect_within(kind, left.max(Duration::from_millis(1)), interrupt);
+                match got {
+                    Ok(m) => self.counts[r] = m.value as usize,
+                    Err(e) => return Err(self.fail(e)),
+                }
+                pending.retain(|&p| p != r);
+            }
+        }
+        Ok(self.counts.iter().sum())
+    }
+
+    /// Any rank's failure ends the whole MPI job: the launcher gets a moment to say which rank
+    /// died (its note goes to the log), then it is killed; the error names the rank.
+    fn fail(&mut self, e: PeerError) -> PeerError {
+        if self.peers.len() == 1 {
+            return e;
+        }
+        let launcher = &mut self.peers[0];
+        if launcher.wait_exit(LAUNCHER_GRACE).is_none() {
+            launcher.kill();
+        }
+        match e {
+            PeerError::Died { label, status, log, .. } => {
+                let tail = super::error::log_tail(&log, 15);
+                PeerError::Died { label, status, log, tail }
+            }
+            other => other,
+        }
+    }
+}
+
+/// The pending ranks whose socket has something to read (a message or EOF) within `wait`.
+fn wait_readable(peers: &[Peer], pending: &[usize], wait: Duration) -> Vec<usize> {
+    let mut fds: Vec<libc::pollfd> = pending.iter().map(|&r| libc::pollfd { fd: peers[r].link_fd(), events: libc::POLLIN, revents: 0 }).collect();
+    // SAFETY: fds is a valid array of fds.len() pollfd structs for the duration of the call.
+    let rc = unsafe { libc::poll(fds.as_mut_ptr(), fds.len() as libc::nfds_t, wait.as_millis() as i32) };
+    if rc <= 0 {
+        return vec![];
+    }
+    pending.iter().zip(&fds).filter(|(_, f)| f.revents != 0).map(|(&r, _)| r).collect()
+}

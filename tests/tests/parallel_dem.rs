@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//! LIGGGHTS on two MPI ranks (`dem.ranks = 2`, the script's `processors 1 2 1`) on the real
+//! codes: the same coupled result as the serial run while spheres migrate between the ranks;
+//! a grid that does not fit the ranks, a missing mpirun and clumps across ranks refused before
+//! the run; a rank that dies ends the run within seconds naming the rank, and leaves no process
+//! and no segment behind.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use tandem_tests::*;
+
+/// Four isolated spheres of the settling tutorial, three above the rank split at y = 25 mm
+/// (`processors 1 2 1` halves the 50 mm tall box in y, gravity is -y), one below, each in a
+/// cell of its own (cells are 2.5 mm: x and z 7 mm apart).
+const SPHERES: &str = "create_atoms    1 single 0.0465 0.0262 0.0465 units box
+create_atoms    1 single 0.0535 0.0270 0.0465 units box
+create_atoms    1 single 0.0465 0.0285 0.0535 units box
+create_atoms    1 single 0.0535 0.0240 0.0535 units box";
+
+fn four_spheres(test: &str, end_time: &str, ranks: usize, grid: &str) -> PathBuf {
+    let dem_line = if ranks == 1 { "script = \"DEM/in.liggghts\"".to_string() } else { format!("script = \"DEM/in.liggghts\"\nranks = {ranks}") };
+    let end = format!("end_time = {end_time}");
+    let grid_line = format!("{grid}\natom_style      granular");
+    let mut dem_edits = vec![
+        ("create_atoms    1 single 0.05 0.025  0.05 units box", SPHERES),
+        // the tutorial prints sphere 1's velocity; with several spheres there is no "sphere 1"
+        ("variable    vx equal vx[1]\nvariable    vy equal vy[1]\nvariable    vz equal vz[1]", "variable    vx equal 0\nvariable    vy equal 0\nvariable    vz equal 0"),
+    ];
+    if !grid.is_empty() {
+        dem_edits.push(("atom_style      granular", &grid_line));
+    }
+    settling(test, &[("end_time = 0.15", &end), ("script = \"DEM/in.liggghts\"", &dem_line)], &dem_edits)
+}
+
+fn run_ok(case: &Path) -> PathBuf {
+    let out = root_of(case).join("run");
+    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
+    assert!(o.status.success(), "tandem run failed:\n{t}");
+    out
+}
+
+#[test]
+fn two_ranks_give_the_serial_result_while_spheres_migrate() {
+    let serial = run_ok(&four_spheres("par-serial", "0.05", 1, ""));
+    let two = run_ok(&four_spheres("par-two", "0.05", 2, "processors      1 2 1"));
+    let screen = std::fs::read_to_string(two.join("log.liggghts-screen")).unwrap();
+    assert!(screen.contains("1 by 2 by 1 MPI processor grid"), "LIGGGHTS did not run on 2 ranks:\n{screen}");
+    let (h1, r1) = series(&serial);
+    let (h2, r2) = series(&two);
+    assert_eq!(h1, h2);
+    assert_eq!(r1.len(), 50);
+    assert_eq!(r1.len(), r2.len());
+    // Migration: the spheres are alike and isolated, so each falls as far as their mean; more
+    // than 3 mm takes the two starting at 26.2 and 27.0 mm across the split at 25 mm.
+    let y = column(&h1, "x_mean_y");
+    assert!(r2[0][y] - r2[r2.len() - 1][y] > 3e-3, "the spheres did not fall far enough to change rank: {} -> {}", r2[0][y], r2[r2.len() - 1][y]);
+    // Tolerance: each sphere's DEM arithmetic is the same on any rank (no contacts), the coupler
+    // sums a cell's spheres in row order and no two spheres share a cell, and OpenFOAM runs
+    // serially in both: nothing is summed in a different order, so the runs agree to rounding
+    // of the printed 11 digits (1e-10 of each column's scale).
+    for (c, name) in h1.iter().enumerate() {
+        let scale = r1.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+        for (k, (a, b)) in r1.iter().zip(&r2).enumerate() {
+            assert!((a[c] - b[c]).abs() <= 1e-10 * scale, "{name}, row {k}: serial {} vs 2 ranks {}", a[c], b[c]);
+        }
+    }
+}
+
+#[test]
+fn a_grid_that_does_not_fit_the_ranks_is_refused_before_the_run() {
+    let case = four_spheres("par-grid", "0.05", 2, "processors      2 2 1");
+    let out = root_of(&case).join("run");
+    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
+    assert!(!o.status.success());
+    assert!(t.contains("dem.ranks") && t.contains("processors      2 2 1") && t.contains("grid of 4") && t.contains("2 ranks"), "{t}");
+    assert!(!out.exists(), "refused before the run: no run directory");
+}
+
+#[test]
+fn a_missing_mpirun_is_refused_before_the_run() {
+    let case = four_spheres("par-mpirun", "0.05", 2, "processors      1 2 1");
+    let out = root_of(&case).join("run");
+    let empty = root_of(&case).join("empty-path");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = std::process::Command::new(bin("tandem"))
+        .args(["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"])
+        .env("PATH", &empty)
+        .env("TANDEM_MPIRUN", "/nonexistent/mpirun")
+        .output()
+        .unwrap();
+    let t = text(&o);
+    println!("{t}");
+    assert!(!o.status.success());
+    assert!(t.contains("mpirun") && t.contains("TANDEM_MPIRUN") && t.contains("openmpi-bin"), "{t}");
+    assert!(!out.exists(), "refused before the run: no run directory");
+}
+
+#[test]
+fn clumps_across_ranks_are_refused_clearly() {
+    let case = tutorial_copy("par-clumps", "clumpSettling", "cylinder.toml", &[]);
+    let text_before = std::fs::read_to_string(&case).unwrap();
+    std::fs::write(&case, text_before.replacen("[dem]\n", "[dem]\nranks = 2\n", 1)).unwrap();
+    let (o, t) = run(&["check", case.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(t.contains("dem.ranks") && t.contains("clumps across LIGGGHTS ranks are not supported"), "{t}");
+}
+
+/// Pid of the bridge process of MPI rank `rank` in the run in `out` (both ranks have the same
+/// command line; the launcher's environment says which is which).
+fn rank_pid(out: &Path, rank: usize) -> u32 {
+    let want = format!("OMPI_COMM_WORLD_RANK={rank}");
+    let pids: Vec<u32> = processes_with(out.to_str().unwrap())
+        .into_iter()
+        .filter(|p| std::fs::read(format!("/proc/{p}/cmdline")).is_ok_and(|c| String::from_utf8_lossy(&c).starts_with(bin("liggghts-bridge").to_str().unwrap())))
+        .filter(|p| std::fs::read(format!("/proc/{p}/environ")).is_ok_and(|e| e.split(|b| *b == 0).any(|v| v == want.as_bytes())))
+        .collect();
+    assert_eq!(pids.len(), 1, "expected one bridge of rank {rank}, found {pids:?}");
+    pids[0]
+}
+
+#[test]
+fn a_dying_rank_ends_the_run_naming_it_and_leaves_nothing_behind() {
+    let case = four_spheres("par-kill", "60.0", 2, "processors      1 2 1");
+    let out = root_of(&case).join("run");
+    let mut run = start(&case, &out);
+    let tandem_pid = run.child.id();
+    wait_for_rows(&out, 10);
+    let victim = rank_pid(&out, 1);
+    // SAFETY: plain kill(2) of a process this test found by its command line and environment.
+    assert_eq!(unsafe { libc::kill(victim as i32, libc::SIGKILL) }, 0);
+    let (status, took) = wait_exit(&mut run.child, Duration::from_secs(30));
+    let err = std::fs::read_to_string(&run.stderr).unwrap();
+    println!("{err}\n(exit after {took:?})");
+    assert!(!status.success(), "tandem must fail when a LIGGGHTS rank dies");
+    assert!(took < Duration::from_secs(8), "tandem took {took:?} to notice");
+    assert!(err.contains("LIGGGHTS (liggghts-bridge), MPI rank "), "message does not name the code and a rank:\n{err}");
+    // mpirun's own note, in the log tail the message shows, names the rank that died first.
+    assert!(err.contains("rank 1"), "message does not name rank 1:\n{err}");
+    assert_eq!(report(&out)["status"], "failed");
+    std::thread::sleep(Duration::from_millis(300));
+    let left = processes_with(out.to_str().unwrap());
+    assert!(left.is_empty(), "processes left behind: {left:?}");
+    let segs = segments_of(tandem_pid);
+    assert!(segs.is_empty(), "shared-memory segments left behind: {segs:?}");
+}
