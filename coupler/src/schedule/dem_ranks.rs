@@ -65,11 +65,14 @@ pub fn find_mpirun() -> Result<PathBuf, crate::binaries::NotFound> {
     crate::binaries::find("mpirun", "TANDEM_MPIRUN", "dem.ranks > 1 runs LIGGGHTS under mpirun: install Open MPI (apt install openmpi-bin) or set TANDEM_MPIRUN")
 }
 
-/// `mpirun -np <ranks> <bridge> <args>` with the options a single host needs: as root Open MPI
-/// refuses to start without --allow-run-as-root, and --oversubscribe lets the ranks share cores
-/// with OpenFOAM (slots are counted per core).
+/// `mpirun -np <ranks> <bridge> <args>` with the options a shared host needs: --oversubscribe
+/// lets the ranks share cores with OpenFOAM (slots are counted per core); no binding and
+/// yielding while idle, because a rank that busy-polls for its neighbour while the neighbour is
+/// descheduled (OpenFOAM, the coupler or another job on its core) made LIGGGHTS' DEM 7x slower
+/// on 2 ranks than on one on this 2-core machine under load; as root Open MPI refuses to start
+/// without --allow-run-as-root.
 pub fn mpirun_args(ranks: usize, bridge: &Path, bridge_args: &[OsString]) -> Vec<OsString> {
-    let mut a: Vec<OsString> = vec!["-np".into(), ranks.to_string().into(), "--oversubscribe".into()];
+    let mut a: Vec<OsString> = ["-np", &ranks.to_string(), "--oversubscribe", "--bind-to", "none", "--mca", "mpi_yield_when_idle", "1"].iter().map(OsString::from).collect();
     // SAFETY: geteuid has no preconditions and cannot fail.
     if unsafe { libc::geteuid() } == 0 {
         a.push("--allow-run-as-root".into());
