@@ -276,6 +276,20 @@ pub struct CouplingSpec {
     /// which may pour and settle a bed.
     #[serde(default = "default_startup_timeout")]
     pub startup_timeout_s: f64,
+    /// How the two codes take turns: "sequential" (DEM interval, coupling, CFD step, as CFDEM) or
+    /// "concurrent" (the DEM's next interval runs beside the CFD step, on another core; the fluid
+    /// then sees the particles of one coupling interval before, see the README for its measured
+    /// cost).
+    #[serde(default)]
+    pub scheme: Scheme,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    #[default]
+    Sequential,
+    Concurrent,
 }
 
 fn default_startup_timeout() -> f64 {

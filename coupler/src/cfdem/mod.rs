@@ -484,6 +484,7 @@ pub fn import(dir: &Path) -> Result<Imported, ImportError> {
             timeout_s: None,
             startup_timeout_s: 600.0,
             on_particle_loss: ParticleLossPolicy::Warn,
+            scheme: Default::default(),
         },
         void_fraction: vf,
         forces,

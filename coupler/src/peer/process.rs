@@ -36,6 +36,8 @@ pub struct Peer {
     hang: HangPolicy,
     /// `status` of the last DONE (a fluid peer's [`tandem_channel::layout::done_status`] bits).
     last_status: i32,
+    /// When the STEP awaiting its DONE was sent.
+    step_started: Option<Instant>,
 }
 
 impl Peer {
@@ -52,7 +54,7 @@ impl Peer {
         let mut cmd = command(spec, &[(ENV_SHM, seg.name()), (ENV_CHANNEL_FD, &child_fd.to_string())], Some(child_fd)).map_err(spawn_err)?;
         let child = cmd.spawn().map_err(spawn_err)?;
         drop(child_end); // only the child holds it now: its death becomes EOF on our end
-        Ok(Peer { label: spec.label.clone(), seg, child: Some(child), link, log: spec.log.clone(), hang, last_status: 0 })
+        Ok(Peer { label: spec.label.clone(), seg, child: Some(child), link, log: spec.log.clone(), hang, last_status: 0, step_started: None })
     }
 
     /// Starts a launcher (mpirun) whose rank r attaches to `segs[r]` and connects to the
@@ -100,7 +102,7 @@ impl Peer {
             .into_iter()
             .zip(links)
             .enumerate()
-            .map(|(r, (seg, link))| Peer { label: format!("{}, MPI rank {r} of {n}", spec.label), seg, child: child.take(), link, log: spec.log.clone(), hang: hang.clone(), last_status: 0 })
+            .map(|(r, (seg, link))| Peer { label: format!("{}, MPI rank {r} of {n}", spec.label), seg, child: child.take(), link, log: spec.log.clone(), hang: hang.clone(), last_status: 0, step_started: None })
             .collect();
         Ok(peers)
     }
@@ -170,11 +172,23 @@ impl Peer {
     /// Sends STEP and waits for DONE; returns the rows the peer now has. The step's duration
     /// sets the hang limit of the next ones.
     pub fn step(&mut self, index: u64, interrupt: Option<&AtomicBool>) -> Result<u64, PeerError> {
+        self.start_step(index)?;
+        self.finish_step(interrupt)
+    }
+
+    /// The first half of [`Peer::step`]: STEP is sent, the peer works while we do something else.
+    pub fn start_step(&mut self, index: u64) -> Result<(), PeerError> {
         self.seg.header_mut().step = index;
-        let started = Instant::now();
-        self.send(Message::new(Kind::Step, index))?;
+        self.step_started = Some(Instant::now());
+        self.send(Message::new(Kind::Step, index))
+    }
+
+    /// The second half of [`Peer::step`]: waits for DONE; returns the rows the peer now has.
+    pub fn finish_step(&mut self, interrupt: Option<&AtomicBool>) -> Result<u64, PeerError> {
         let done = self.expect(Kind::Done, interrupt)?;
-        self.hang.record_step(started.elapsed());
+        if let Some(t0) = self.step_started.take() {
+            self.hang.record_step(t0.elapsed());
+        }
         self.last_status = done.status;
         Ok(done.value)
     }

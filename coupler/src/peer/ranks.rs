@@ -29,12 +29,14 @@ pub struct DemRanks {
     /// Rows each rank published last.
     counts: Vec<usize>,
     pub label: String,
+    /// When the STEP awaiting its DONEs was sent.
+    started: Option<Instant>,
 }
 
 impl DemRanks {
     pub fn new(label: String, peers: Vec<Peer>) -> DemRanks {
         let counts = vec![0; peers.len()];
-        DemRanks { peers, counts, label }
+        DemRanks { peers, counts, label, started: None }
     }
 
     pub fn ranks(&self) -> usize {
@@ -89,19 +91,31 @@ impl DemRanks {
 
     /// STEP to every rank (they run the interval together), DONE from every rank; the total rows.
     pub fn step(&mut self, index: u64, interrupt: Option<&AtomicBool>) -> Result<usize, PeerError> {
-        if self.peers.len() == 1 {
-            self.counts[0] = self.peers[0].step(index, interrupt)? as usize;
-            return Ok(self.counts[0]);
-        }
-        let started = Instant::now();
+        self.start_step(index)?;
+        self.finish_step(interrupt)
+    }
+
+    /// STEP to every rank; they work while the coupler does something else.
+    pub fn start_step(&mut self, index: u64) -> Result<(), PeerError> {
+        self.started = Some(Instant::now());
         for r in 0..self.peers.len() {
-            self.peers[r].seg.header_mut().step = index;
-            let sent = self.peers[r].send(Message::new(Kind::Step, index));
+            let sent = self.peers[r].start_step(index);
             sent.map_err(|e| self.fail(e))?;
         }
+        Ok(())
+    }
+
+    /// DONE from every rank; the total rows.
+    pub fn finish_step(&mut self, interrupt: Option<&AtomicBool>) -> Result<usize, PeerError> {
+        if self.peers.len() == 1 {
+            self.counts[0] = self.peers[0].finish_step(interrupt)? as usize;
+            return Ok(self.counts[0]);
+        }
         let n = self.gather(Kind::Done, None, interrupt)?;
-        for p in &mut self.peers {
-            p.record_step(started.elapsed());
+        if let Some(t0) = self.started.take() {
+            for p in &mut self.peers {
+                p.record_step(t0.elapsed());
+            }
         }
         Ok(n)
     }

@@ -26,7 +26,7 @@ pub use error::RunError;
 pub use timers::StageTimers;
 
 use crate::binaries;
-use crate::case::{Case, DdtVoidfraction};
+use crate::case::{Case, DdtVoidfraction, Scheme};
 use crate::coupling::{ClumpSetup, Coupling, FluidState, Particles};
 use crate::output::{self, liveness, ParticleFields, RunReport, Series, Status, Versions, WallTimes};
 use crate::peer::{self, DemRanks, HangPolicy, Peer, PeerError, PeerSpec};
@@ -423,37 +423,74 @@ fn drive(
     let loop_start = Instant::now();
     let mut last_report = loop_start;
     let mut time = t0;
+    let concurrent = spec.coupling.scheme == Scheme::Concurrent && fluid.is_some();
+    if spec.coupling.scheme == Scheme::Concurrent && !concurrent {
+        report.translations.push("coupling.scheme = \"concurrent\": OpenFOAM does not run, so there is nothing to overlap (sequential)".into());
+    }
     for k in k0..steps {
-        timed(&mut timers.dem, || dem.step(k, interrupt))?;
-        rebook_peer_copy(&mut timers.dem, &mut timers.exchange, &mut dem_copy, dem.peer_copy_seconds());
-        timed(&mut timers.exchange, || particles.read_ranks(dem.segments()));
-        let dem_time = dem.first().header().time;
-        check_dem(&dem, Writer::Peer, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
-        let stats = timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state))
-            .map_err(|e| RunError::Model(e.to_string()))?;
-        timers.coupling_stages = coupling.stage_times();
-        let f = accounting.observe(dem_time, &particles.id, &particles.x, coupling.sphere_cells()).map_err(RunError::Model)?;
-        particle_findings(case, report, f)?;
-        timed(&mut timers.exchange, || {
-            write_dem(&coupling, &mut dem);
-            if let Some(fluid) = fluid.as_mut() {
-                coupling.write_fluid(&mut fluid.seg);
+        let (stats, wrote);
+        if concurrent {
+            // DEM interval k+1 beside CFD step k: both got their inputs from the last compute,
+            // so the fluid sees the particles of one interval before (its measured cost: README).
+            if let Some(fluid) = fluid.as_ref() {
+                finite::check(&fluid.seg, Writer::Tandem, n_cells, fluid_label, time, &|r| cell_name(&coupling, r))?;
             }
-        });
-        check_dem(&dem, Writer::Tandem, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
-        let mut wrote = false;
-        if let Some(fluid) = fluid.as_mut() {
-            finite::check(&fluid.seg, Writer::Tandem, n_cells, fluid_label, dem_time, &|r| cell_name(&coupling, r))?;
+            timed(&mut timers.dem, || dem.start_step(k))?;
+            let fluid = fluid.as_mut().ok_or_else(|| RunError::Model("concurrent scheme without a fluid".into()))?;
             timed(&mut timers.cfd, || fluid.step(k, interrupt))?;
             rebook_peer_copy(&mut timers.cfd, &mut timers.exchange, &mut fluid_copy, fluid.seg.header().peer_copy_seconds);
             timed(&mut timers.exchange, || fluid_state.read_from(&fluid.seg, n_cells));
             time = fluid.seg.header().time;
             finite::check(&fluid.seg, Writer::Peer, n_cells, fluid_label, time, &|r| cell_name(&coupling, r))?;
             wrote = fluid.last_status() & done_status::WROTE_TIME != 0;
+            // What the DEM takes beyond the CFD step (the part that did not overlap).
+            timed(&mut timers.dem, || dem.finish_step(interrupt))?;
+            rebook_peer_copy(&mut timers.dem, &mut timers.exchange, &mut dem_copy, dem.peer_copy_seconds());
+            timed(&mut timers.exchange, || particles.read_ranks(dem.segments()));
+            let dem_time = dem.first().header().time;
+            check_dem(&dem, Writer::Peer, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
+            stats = timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state)).map_err(|e| RunError::Model(e.to_string()))?;
+            timers.coupling_stages = coupling.stage_times();
+            let f = accounting.observe(dem_time, &particles.id, &particles.x, coupling.sphere_cells()).map_err(RunError::Model)?;
+            particle_findings(case, report, f)?;
+            timed(&mut timers.exchange, || {
+                write_dem(&coupling, &mut dem);
+                coupling.write_fluid(&mut fluid.seg);
+            });
+            check_dem(&dem, Writer::Tandem, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
         } else {
-            time = t0 + (k + 1 - k0) as f64 * dt_cfd;
+            timed(&mut timers.dem, || dem.step(k, interrupt))?;
+            rebook_peer_copy(&mut timers.dem, &mut timers.exchange, &mut dem_copy, dem.peer_copy_seconds());
+            timed(&mut timers.exchange, || particles.read_ranks(dem.segments()));
+            let dem_time = dem.first().header().time;
+            check_dem(&dem, Writer::Peer, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
+            let stats_k = timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state))
+                .map_err(|e| RunError::Model(e.to_string()))?;
+            timers.coupling_stages = coupling.stage_times();
+            let f = accounting.observe(dem_time, &particles.id, &particles.x, coupling.sphere_cells()).map_err(RunError::Model)?;
+            particle_findings(case, report, f)?;
+            timed(&mut timers.exchange, || {
+                write_dem(&coupling, &mut dem);
+                if let Some(fluid) = fluid.as_mut() {
+                    coupling.write_fluid(&mut fluid.seg);
+                }
+            });
+            check_dem(&dem, Writer::Tandem, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
+            let mut wrote_k = false;
+            if let Some(fluid) = fluid.as_mut() {
+                finite::check(&fluid.seg, Writer::Tandem, n_cells, fluid_label, dem_time, &|r| cell_name(&coupling, r))?;
+                timed(&mut timers.cfd, || fluid.step(k, interrupt))?;
+                rebook_peer_copy(&mut timers.cfd, &mut timers.exchange, &mut fluid_copy, fluid.seg.header().peer_copy_seconds);
+                timed(&mut timers.exchange, || fluid_state.read_from(&fluid.seg, n_cells));
+                time = fluid.seg.header().time;
+                finite::check(&fluid.seg, Writer::Peer, n_cells, fluid_label, time, &|r| cell_name(&coupling, r))?;
+                wrote_k = fluid.last_status() & done_status::WROTE_TIME != 0;
+            } else {
+                time = t0 + (k + 1 - k0) as f64 * dt_cfd;
+            }
+            stats = stats_k;
+            wrote = wrote_k;
         }
-
         let mut row = vec![time];
         row.extend(monitor_set.values(&particles, &coupling, &stats));
         row.extend(accounting.row());
