@@ -68,7 +68,8 @@ impl Particles {
         copy_f64(seg, ArrayId::ClumpMass, nc, &mut c.mass);
         c.quat.clear();
         if let Some(a) = seg.f64s(ArrayId::ClumpOrientation) {
-            c.quat.extend_from_slice(a[..(4 * nc).min(a.len())].as_chunks::<4>().0);
+            let m = (4 * nc).min(a.len()) / 4 * 4;
+            c.quat.extend_from_slice(bytemuck::cast_slice::<f64, [f64; 4]>(&a[..m]));
         }
     }
 }
@@ -141,7 +142,8 @@ fn append_f64(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<f64>) {
 fn append_vec3(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<[f64; 3]>) {
     if let Some(a) = seg.f64s(id) {
         // One memcpy: the channel's rows are already [f64; 3] back to back.
-        out.extend_from_slice(a[..(3 * n).min(a.len())].as_chunks::<3>().0);
+        let m = (3 * n).min(a.len()) / 3 * 3;
+        out.extend_from_slice(bytemuck::cast_slice::<f64, [f64; 3]>(&a[..m]));
     }
 }
 
@@ -153,7 +155,7 @@ fn append_i32(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<i32>) {
 
 pub(super) fn write_vec3(seg: &mut Segment, id: ArrayId, src: &[[f64; 3]]) {
     if let Some(a) = seg.f64s_mut(id) {
-        let flat = src.as_flattened();
+        let flat: &[f64] = bytemuck::cast_slice(src);
         let m = flat.len().min(a.len() / 3 * 3);
         a[..m].copy_from_slice(&flat[..m]);
     }
