@@ -126,6 +126,15 @@ pub struct DemSpec {
     /// bridge; spheres only, not with implicit_particle).
     #[serde(default)]
     pub run_style: RunStyle,
+    /// MPI ranks LIGGGHTS runs on (`mpirun -np ranks liggghts-bridge ...`), each serving its own
+    /// spheres through a channel of its own; the script's `processors` grid must fit. 1: serial
+    /// (the script's grid is then rewritten to 1 1 1).
+    #[serde(default = "one_rank")]
+    pub ranks: usize,
+}
+
+fn one_rank() -> usize {
+    1
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]
@@ -296,6 +305,20 @@ pub struct CouplingSpec {
     /// which may pour and settle a bed.
     #[serde(default = "default_startup_timeout")]
     pub startup_timeout_s: f64,
+    /// How the two codes take turns: "sequential" (DEM interval, coupling, CFD step, as CFDEM) or
+    /// "concurrent" (the DEM's next interval runs beside the CFD step, on another core; the fluid
+    /// then sees the particles of one coupling interval before, see the README for its measured
+    /// cost).
+    #[serde(default)]
+    pub scheme: Scheme,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    #[default]
+    Sequential,
+    Concurrent,
 }
 
 fn default_startup_timeout() -> f64 {
