@@ -6,6 +6,7 @@ pub mod voidfraction;
 pub mod drag;
 pub mod clumps;
 pub mod forces;
+pub mod self_induced;
 
 pub mod binaries;
 pub mod case;

@@ -126,6 +126,12 @@ impl Case {
         if !(s.coupling.startup_timeout_s > 0.0 && s.coupling.startup_timeout_s.is_finite()) {
             return Err(self.invalid("coupling.startup_timeout_s", "expected a positive number of seconds"));
         }
+        if s.coupling.self_induced != SelfInduced::Off && s.clumps.is_some() {
+            return Err(self.invalid(
+                "coupling.self_induced",
+                "the self-induced velocity correction is for free spheres; a case with [clumps] must use \"off\"",
+            ));
+        }
         let vf = &s.void_fraction;
         if !(vf.min > 0.0 && vf.min < 1.0) {
             return Err(self.invalid("void_fraction.min", format!("expected a lower bound in (0, 1), got {}", vf.min)));

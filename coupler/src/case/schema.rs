@@ -66,6 +66,11 @@ pub struct FluidSpec {
     /// so a study can vary the coupling interval and the CFD step together.
     #[serde(default)]
     pub dt: Option<f64>,
+    /// Factor on the number of cells of every block of the fluid case's blockMeshDict along each
+    /// axis (rounded to whole cells), applied to the run's copy before blockMesh runs: a study
+    /// knob for mesh refinement. Only for a case meshed by tandem (no polyMesh of its own).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh_refinement: Option<f64>,
 }
 
 fn default_max_spheres() -> usize {
@@ -267,6 +272,25 @@ pub struct CouplingSpec {
     /// which may pour and settle a bed.
     #[serde(default = "default_startup_timeout")]
     pub startup_timeout_s: f64,
+    /// The fluid velocity at a sphere with or without the sphere's own disturbance: "off" (the
+    /// default: the cells' values, as CFDEM), or "transient_stokeslet": a sphere alone in its
+    /// cells gets the undisturbed velocity, its own past momentum feedback subtracted as the
+    /// fluid solver's impulse response (see `self_induced/`), and eps = 1 (no other particle's
+    /// volume); for cells under ~5 particle diameters. Spheres sharing a cell keep the cells'
+    /// values (the bed laws are written for them). Not with clumps.
+    #[serde(default)]
+    pub self_induced: SelfInduced,
+}
+
+/// What the drag sees of a sphere's own disturbance of the fluid.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SelfInduced {
+    #[default]
+    Off,
+    /// Evrard et al. (2024): subtract the sum of transient Stokeslets of the sphere's own
+    /// feedback, with the solver's discrete impulse response as the near field.
+    TransientStokeslet,
 }
 
 fn default_startup_timeout() -> f64 {

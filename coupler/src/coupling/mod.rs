@@ -14,6 +14,7 @@ mod exchange_stage;
 mod fluid_at;
 mod other_forces;
 mod saved;
+mod self_induced_stage;
 mod state;
 mod timing;
 
@@ -31,6 +32,7 @@ use drag_stage::{DragInputs, DragOutput, DragStage, SphereDrag};
 use exchange_stage::{ExchangeStage, ParticleSide};
 use fluid_at::FluidAt;
 use other_forces::{ForceSinks, OtherForces};
+use self_induced_stage::SelfInducedStage;
 use state::{write_f64, write_vec3};
 use tandem_channel::{ArrayId, Segment};
 use timing::timed;
@@ -82,6 +84,11 @@ pub struct Coupling {
     /// Present in a case with clumps: which spheres form which clump, each step.
     book: Option<Book>,
     fluid_at: FluidAt,
+    /// `coupling.self_induced`: the drag of a lone sphere sees the fluid without its own
+    /// disturbance (part of the fluid-at-particles stage).
+    self_induced: Option<SelfInducedStage>,
+    /// The eps each sphere's drag sees (the void fraction's, or 1 for a corrected lone sphere).
+    drag_eps: Vec<f64>,
     drag: Option<Box<dyn DragStage>>,
     others: OtherForces,
     exchange: ExchangeStage,
@@ -140,7 +147,15 @@ impl Coupling {
         let others = OtherForces::new(forces);
         let exchange = ExchangeStage::new(spec.coupling.momentum, spec.coupling.ksl_limit, spec.coupling.min_solid_fraction)?;
         let fluid_at = FluidAt::new(&mesh, spec.coupling.interpolation, others.needs, has_drag, spec.fluid.rho);
-        let reconstructs = fluid_at.reconstructs();
+        let self_induced = match spec.coupling.self_induced {
+            crate::case::SelfInduced::Off => None,
+            crate::case::SelfInduced::TransientStokeslet if has_drag && clumps.is_none() => Some(SelfInducedStage::new(&mesh, spec.coupling.momentum, spec.fluid.rho)),
+            crate::case::SelfInduced::TransientStokeslet => {
+                return Err(CouplingError::Model("coupling.self_induced needs a sphere drag law and no clumps".into()));
+            }
+        };
+        // A corrected velocity differs from what the implicit term sees: the rest goes explicit.
+        let reconstructs = fluid_at.reconstructs() || self_induced.is_some();
         let resolution = clumps.as_ref().map_or(0, |c| c.shading_resolution);
         let book = clumps.map(|c| Book::new(c.kinds));
         let drag: Option<Box<dyn DragStage>> = match (sphere_law, clump_law, &book) {
@@ -156,6 +171,8 @@ impl Coupling {
             void_fraction,
             book,
             fluid_at,
+            self_induced,
+            drag_eps: vec![],
             drag,
             others,
             exchange,
@@ -303,7 +320,15 @@ impl Coupling {
         self.drag_out.reset(n, drag_torque);
         if let Some(drag) = self.drag.as_mut() {
             timed(&mut t.fluid_at_particles, || self.fluid_at.for_drag(&self.mesh, f, &p.x, &self.cell, &self.map))?;
-            let inp = DragInputs { spheres, cells: &self.cell, sphere_eps: &self.vf.sphere_eps, fluid: &self.fluid_at, rho: self.rho, clumps: self.book.as_ref() };
+            let sphere_eps = match self.self_induced.as_mut() {
+                Some(si) => {
+                    let (fluid_at, drag_eps, vf, map, dt) = (&mut self.fluid_at, &mut self.drag_eps, &self.vf, &self.map, self.dt);
+                    timed(&mut t.fluid_at_particles, || si.correct(&p.id, &spheres, map, vf, &f.u, dt, fluid_at, drag_eps));
+                    &self.drag_eps[..]
+                }
+                None => &self.vf.sphere_eps[..],
+            };
+            let inp = DragInputs { spheres, cells: &self.cell, sphere_eps, fluid: &self.fluid_at, rho: self.rho, clumps: self.book.as_ref() };
             timed(&mut t.drag, || drag.compute(&inp, &mut self.drag_out))?;
         }
         let needs = self.others.needs;
@@ -354,6 +379,9 @@ impl Coupling {
             let side = ParticleSide { k: &self.drag_out.k, v: &p.v, drag: &self.drag_out.force, reacting };
             let has_drag = self.drag.is_some();
             ksl_limited = timed(&mut self.times.exchange, || self.exchange.form(&self.mesh, &self.map, side, &self.vf.eps, &f.u, has_drag))?;
+        }
+        if let Some(si) = self.self_induced.as_mut() {
+            si.record(&self.mesh, &p.id, &self.map, &self.vf, &self.drag_out.k, &p.v, &self.drag_out.force, &self.reacting);
         }
         let vols = self.mesh.cell_volumes();
         let (mut eps_min, mut eps_sum, mut vol_sum) = (1.0f64, 0.0, 0.0);
