@@ -207,3 +207,49 @@ pub fn start_from(fluid: &Path, time_dir: &str) -> Result<Vec<String>, RunDirErr
     std::fs::write(&path, out).map_err(err)?;
     Ok(vec![format!("system/controlDict: startFrom startTime, startTime {time_dir} (resumed)")])
 }
+
+/// `fluid.mesh_refinement`: multiplies the cell counts of every `hex (...) (nx ny nz)` block of
+/// the run copy's system/blockMeshDict by `factor` (rounded, at least 1), for a case that tandem
+/// meshes itself. Returns what changed; refuses a case that has a mesh of its own or no such
+/// block, naming the file.
+pub fn refine_block_mesh(fluid: &Path, factor: f64) -> Result<Vec<String>, String> {
+    if fluid.join("constant/polyMesh/faces").exists() || fluid.join("constant/polyMesh/faces.gz").exists() {
+        return Err(format!("fluid.mesh_refinement: {} has a mesh of its own (constant/polyMesh); refinement applies to cases meshed from system/blockMeshDict", fluid.display()));
+    }
+    let path = fluid.join("system/blockMeshDict");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("fluid.mesh_refinement: cannot read {}: {e}", path.display()))?;
+    let hex = regex::Regex::new(r"hex\s*\(([^)]*)\)\s*\(\s*(\d+)\s+(\d+)\s+(\d+)\s*\)").map_err(|e| e.to_string())?;
+    let mut changes = vec![];
+    let out = hex.replace_all(&text, |c: &regex::Captures<'_>| {
+        let n: Vec<u64> = (2..5).map(|i| c[i].parse::<u64>().unwrap_or(1)).collect();
+        let m: Vec<u64> = n.iter().map(|&x| ((x as f64 * factor).round() as u64).max(1)).collect();
+        changes.push(format!("system/blockMeshDict: block ({} {} {}) -> ({} {} {}) cells (fluid.mesh_refinement = {factor})", n[0], n[1], n[2], m[0], m[1], m[2]));
+        format!("hex ({}) ({} {} {})", &c[1], m[0], m[1], m[2])
+    });
+    if changes.is_empty() {
+        return Err(format!("fluid.mesh_refinement: {} has no 'hex (...) (nx ny nz)' block to refine", path.display()));
+    }
+    std::fs::write(&path, out.as_bytes()).map_err(|e| format!("fluid.mesh_refinement: writing {}: {e}", path.display()))?;
+    Ok(changes)
+}
+
+#[cfg(test)]
+mod refine_tests {
+    use super::*;
+
+    #[test]
+    fn refinement_multiplies_every_block_and_refuses_a_case_with_its_own_mesh() {
+        let d = std::env::temp_dir().join(format!("tandem-refine-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(d.join("system")).unwrap();
+        std::fs::write(d.join("system/blockMeshDict"), "blocks\n(\n    hex (0 1 2 3 4 5 6 7) (4 20 4) simpleGrading (1 1 1)\n    hex (8 9 10 11 12 13 14 15) (3 3 1) simpleGrading (1 1 1)\n);\n").unwrap();
+        let c = refine_block_mesh(&d, 2.5).unwrap();
+        assert_eq!(c.len(), 2);
+        let t = std::fs::read_to_string(d.join("system/blockMeshDict")).unwrap();
+        assert!(t.contains("hex (0 1 2 3 4 5 6 7) (10 50 10) simpleGrading") && t.contains("(8 8 3)"), "{t}");
+        std::fs::create_dir_all(d.join("constant/polyMesh")).unwrap();
+        std::fs::write(d.join("constant/polyMesh/faces"), "").unwrap();
+        assert!(refine_block_mesh(&d, 2.0).unwrap_err().contains("has a mesh of its own"));
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}

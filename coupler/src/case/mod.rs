@@ -94,6 +94,11 @@ impl Case {
                 return Err(self.invalid("fluid.dt", format!("expected a positive time step in s, got {dt}")));
             }
         }
+        if let Some(f) = s.fluid.mesh_refinement {
+            if !(f.is_finite() && f > 0.0) {
+                return Err(self.invalid("fluid.mesh_refinement", format!("expected a factor > 0 on the blocks' cell counts, got {f}")));
+            }
+        }
         if !(s.coupling.ksl_limit > 0.0) {
             return Err(self.invalid("coupling.ksl_limit", format!("expected a positive coefficient in kg/(m^3 s) (or inf), got {}", s.coupling.ksl_limit)));
         }

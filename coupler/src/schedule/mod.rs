@@ -205,6 +205,9 @@ fn drive(
     if resume.is_none() {
         report.translations = crate::rundir::align_control_dict(&dir.fluid, spec.fluid.dt, spec.coupling.end_time)?;
         report.translations.extend(crate::rundir::serial_processors(&dir.dem));
+        if let Some(f) = spec.fluid.mesh_refinement {
+            report.translations.extend(crate::rundir::refine_block_mesh(&dir.fluid, f).map_err(RunError::Model)?);
+        }
     }
     let _ = report.write(&dir.root);
     let mesh = fluid_start::prepare_mesh(&dir.fluid)?;
