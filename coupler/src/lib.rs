@@ -23,6 +23,7 @@ pub mod peer;
 pub mod plot;
 pub mod progress;
 pub mod rundir;
+pub mod scene;
 pub mod schedule;
 pub mod study;
 pub mod tutorials;

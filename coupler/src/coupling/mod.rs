@@ -197,6 +197,10 @@ impl Coupling {
         self.mesh.n_cells()
     }
 
+    pub fn mesh(&self) -> &PolyMesh {
+        &self.mesh
+    }
+
     /// Sets the coupling interval (the CFD time step, s) that rate-based forces (virtual mass)
     /// divide by; the scheduler calls it once the fluid solver has reported its deltaT.
     pub fn set_coupling_dt(&mut self, dt: f64) {
@@ -268,7 +272,8 @@ impl Coupling {
     /// drag coefficient and fluid velocity with momentum = "implicit_particle" and a drag law
     /// (Force then carries every other force).
     pub fn dem_arrays(&self) -> Vec<ArrayId> {
-        let mut a = vec![ArrayId::Id, ArrayId::Radius, ArrayId::X, ArrayId::V, ArrayId::Force];
+        // Mass: the scene reads the particles' density from the first state.
+        let mut a = vec![ArrayId::Id, ArrayId::Radius, ArrayId::Mass, ArrayId::X, ArrayId::V, ArrayId::Force];
         if self.book.is_some() {
             a.push(ArrayId::Molecule);
             a.extend(ArrayId::CLUMP);

@@ -14,6 +14,9 @@ pub struct Particles {
     pub omega: Vec<[f64; 3]>,
     /// Clump tag of each sphere (-1: free sphere); empty unless the case has clumps.
     pub molecule: Vec<i32>,
+    /// Mass as LIGGGHTS stores it, kg (a clump's sphere holds the whole clump's mass); empty
+    /// unless the DEM channel carries it.
+    pub mass: Vec<f64>,
     /// The DEM's local clumps; empty unless the case has clumps.
     pub clumps: ClumpState,
 }
@@ -58,6 +61,7 @@ impl Particles {
         copy_vec3(seg, ArrayId::V, n, &mut self.v);
         copy_vec3(seg, ArrayId::Omega, n, &mut self.omega);
         copy_i32(seg, ArrayId::Molecule, n, &mut self.molecule);
+        copy_f64(seg, ArrayId::Mass, n, &mut self.mass);
         let nc = (seg.header().clump_count as usize).min(seg.capacity());
         let c = &mut self.clumps;
         copy_i32(seg, ArrayId::ClumpTag, nc, &mut c.tag);
