@@ -41,6 +41,16 @@ enum Command {
     },
     /// Check a case file without running anything.
     Check { case: PathBuf },
+    /// The scene's dimensionless numbers and what follows from each: effects it needs that the
+    /// case leaves out, listed ones that are negligible, settings that go unstable. Starts the
+    /// peers for their first state and stops them.
+    Scene {
+        /// The case file, or a directory holding case.toml.
+        case: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a case once per value of KEY (keys given together vary together) and show accuracy
     /// against wall time: study.csv, study.svg and a verdict.
     Study {
@@ -257,6 +267,22 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Command::Scene { case, json } => {
+            install_signal_handlers();
+            let file = if case.is_dir() { case.join("case.toml") } else { case.clone() };
+            let case = tandem::models::load_case(&file)?;
+            let out = std::env::temp_dir().join(format!("tandem-scene-{}-{}", case.spec.case.name, std::process::id()));
+            let opts = RunOptions { scene_only: true, ..RunOptions::new(out.clone(), Some(&INTERRUPTED)) };
+            let result = schedule::run_case(&case, &opts, |_: &StepInfo| {});
+            let _ = std::fs::remove_dir_all(&out);
+            let scene = result?.scene.context("the scene report was not made")?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&scene)?);
+            } else {
+                println!("{scene}");
+            }
+            Ok(())
+        }
         Command::ImportCfdem { dir, out } => {
             let imp = tandem::cfdem::import(&dir)?;
             let text = tandem::cfdem::to_toml(&imp)?;
@@ -276,7 +302,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 if let Ok((_, _, Some(how))) = tandem::output::liveness::describe(&run_dir) {
                     println!("tandem: {how}");
                 }
-                let opts = RunOptions { out_dir: run_dir.clone(), interrupt: Some(&INTERRUPTED) };
+                let opts = RunOptions::new(run_dir.clone(), Some(&INTERRUPTED));
                 let result = schedule::resume_run(&opts, |s: &StepInfo| progress.update(s));
                 progress.finish();
                 let outcome = result?;
@@ -321,7 +347,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             };
             let out = out.unwrap_or_else(|| default_out_dir(&case.spec.case.name));
-            let opts = RunOptions { out_dir: out, interrupt: Some(&INTERRUPTED) };
+            let opts = RunOptions { on_scene: Some(print_scene_brief), ..RunOptions::new(out, Some(&INTERRUPTED)) };
             let result = schedule::run_case(&case, &opts, |s: &StepInfo| progress.update(s));
             progress.finish();
             if embedded {
@@ -334,6 +360,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             finish(outcome, Some(&case))
         }
+    }
+}
+
+/// What `tandem run` prints before its first step: the scene's verdict and what calls for action.
+fn print_scene_brief(r: &tandem::scene::SceneReport) {
+    for l in r.brief() {
+        println!("tandem: {l}");
     }
 }
 

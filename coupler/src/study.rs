@@ -159,7 +159,7 @@ pub fn run_study(case_file: &Path, vary: &[Vary], out: &Path, interrupt: Option<
         let case = crate::models::load_case(&variant)?;
         let run_dir = out.join(format!("run-{i}"));
         log(&format!("study: run {}/{n}: {label}", i + 1));
-        let opts = RunOptions { out_dir: run_dir.clone(), interrupt };
+        let opts = RunOptions::new(run_dir.clone(), interrupt);
         let row = match schedule::run_case(&case, &opts, |_| {}) {
             Ok(outcome) => {
                 let w = outcome.report.wall_seconds;

@@ -120,6 +120,9 @@ pub struct RunReport {
     pub resume_point: Option<ResumePoint>,
     #[serde(default)]
     pub resumed: Vec<Resumed>,
+    /// The scene report of the first state (`tandem scene`): its findings, kind and numbers.
+    #[serde(default)]
+    pub scene: Option<serde_json::Value>,
 }
 
 impl RunReport {

@@ -15,6 +15,9 @@ pub enum RunError {
     DiskFull { note: String, cause: Box<RunError> },
     #[error("{what}")]
     NonFinite { what: String },
+    /// The particles move faster than any force of the scene can make them.
+    #[error("diverging: {what}")]
+    Diverging { what: String },
     #[error("particle loss: {0}")]
     ParticleLoss(String),
     #[error("resume: {0}")]

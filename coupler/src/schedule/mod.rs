@@ -11,6 +11,7 @@ mod accounting;
 mod dem_init;
 mod dem_resume_script;
 mod disk;
+mod diverging;
 mod error;
 mod finite;
 mod fluid_start;
@@ -30,6 +31,7 @@ use crate::coupling::{ClumpSetup, Coupling, FluidState, Particles};
 use crate::output::{self, liveness, ParticleFields, RunReport, Series, Status, Versions, WallTimes};
 use crate::peer::{self, HangPolicy, Peer, PeerError, PeerSpec};
 use crate::rundir::RunDir;
+use crate::scene::SceneReport;
 use finite::Writer;
 use monitors::MonitorSet;
 use resume::SavedState;
@@ -49,6 +51,18 @@ pub struct RunOptions {
     pub out_dir: PathBuf,
     /// Set by the CLI's signal handler; every wait notices it within ~50 ms.
     pub interrupt: Option<&'static AtomicBool>,
+    /// Called with the scene report once the first states are read (`tandem run` prints its
+    /// brief); the report also goes into run.json.
+    pub on_scene: Option<fn(&SceneReport)>,
+    /// Stop after the scene report: the peers start, publish their first state and are stopped
+    /// (`tandem scene`).
+    pub scene_only: bool,
+}
+
+impl RunOptions {
+    pub fn new(out_dir: PathBuf, interrupt: Option<&'static AtomicBool>) -> RunOptions {
+        RunOptions { out_dir, interrupt, on_scene: None, scene_only: false }
+    }
 }
 
 /// What the loop tells its caller after each coupling step (for progress display).
@@ -64,6 +78,8 @@ pub struct StepInfo {
 pub struct RunOutcome {
     pub report: RunReport,
     pub run_dir: PathBuf,
+    /// The scene of the first state (none for a resumed run).
+    pub scene: Option<SceneReport>,
 }
 
 /// Runs a case to its end time. On failure the run directory keeps everything written so far
@@ -104,8 +120,9 @@ pub fn run_case(case: &Case, opts: &RunOptions, mut on_step: impl FnMut(&StepInf
         coupler: liveness::this_process(),
         resume_point: None,
         resumed: vec![],
+        scene: None,
     };
-    execute(case, opts.interrupt, dir, report, None, &mut on_step)
+    execute(case, opts, dir, report, None, &mut on_step)
 }
 
 /// Continues a stopped or killed run from its latest resume state (`tandem run --resume`), in
@@ -121,12 +138,12 @@ pub fn resume_run(opts: &RunOptions, mut on_step: impl FnMut(&StepInfo)) -> Resu
     report.coupler = liveness::this_process();
     report.resumed.push(output::Resumed { from_time: r.state.time, from_step: r.state.coupling_steps, at: liveness::now_unix() });
     report.translations.extend(r.translations);
-    execute(&r.case, opts.interrupt, dir, report, Some(r.state), &mut on_step)
+    execute(&r.case, opts, dir, report, Some(r.state), &mut on_step)
 }
 
 fn execute(
     case: &Case,
-    interrupt: Option<&'static AtomicBool>,
+    opts: &RunOptions,
     dir: RunDir,
     mut report: RunReport,
     resume: Option<SavedState>,
@@ -138,7 +155,7 @@ fn execute(
     let heartbeat = heartbeat::Heartbeat::start(&dir.root);
     let mut timers = StageTimers::default();
     let result = match resume::save_case(&dir.root, &case.spec) {
-        Ok(()) => drive(case, interrupt, &dir, &mut report, &mut timers, started, resume.as_ref(), on_step),
+        Ok(()) => drive(case, opts, &dir, &mut report, &mut timers, started, resume.as_ref(), on_step),
         Err(e) => Err(e),
     };
     drop(heartbeat);
@@ -155,10 +172,10 @@ fn execute(
     report.exchange_per_step = if report.coupling_steps > 0 { report.wall_seconds.exchange / report.coupling_steps as f64 } else { 0.0 };
     report.files = list_outputs(&dir.root);
     match result {
-        Ok(()) => {
+        Ok(scene) => {
             report.status = Status::Completed;
             report.write(&dir.root).map_err(RunError::Output)?;
-            Ok(RunOutcome { report, run_dir: dir.root })
+            Ok(RunOutcome { report, run_dir: dir.root, scene })
         }
         Err(e) => {
             let interrupted = matches!(e, RunError::Peer(PeerError::Interrupted));
@@ -190,14 +207,15 @@ fn particle_findings(case: &Case, report: &mut RunReport, f: accounting::Finding
 #[allow(clippy::too_many_arguments)]
 fn drive(
     case: &Case,
-    interrupt: Option<&'static AtomicBool>,
+    opts: &RunOptions,
     dir: &RunDir,
     report: &mut RunReport,
     timers: &mut StageTimers,
     started: Instant,
     resume: Option<&SavedState>,
     on_step: &mut impl FnMut(&StepInfo),
-) -> Result<(), RunError> {
+) -> Result<Option<SceneReport>, RunError> {
+    let interrupt = opts.interrupt;
     let spec = &case.spec;
     let startup = Duration::from_secs_f64(spec.coupling.startup_timeout_s);
     let hang = HangPolicy::new(spec.coupling.timeout_s, startup);
@@ -381,6 +399,28 @@ fn drive(
     if let Some(f) = fluid.as_ref() {
         finite::check(&f.seg, Writer::Peer, n_cells, fluid_label, t0, &|r| cell_name(&coupling, r))?;
     }
+    // The scene decides before the first step (not on resume: the run was judged at its start).
+    let scene = match resume {
+        None => {
+            let fluid_now = fluid.as_ref().map(|_| &fluid_state);
+            let sc = crate::scene::gather(case, coupling.mesh(), &particles, fluid_now, dt_cfd, dt_dem);
+            let r = crate::scene::assess(&sc);
+            report.scene = serde_json::to_value(&r).ok();
+            if let Some(f) = opts.on_scene {
+                f(&r);
+            }
+            Some(r)
+        }
+        Some(_) => None,
+    };
+    if opts.scene_only {
+        dem.stop(startup)?;
+        if let Some(fluid) = fluid.as_mut() {
+            fluid.stop(startup)?;
+        }
+        return Ok(scene);
+    }
+    let speed_bound = scene.as_ref().and_then(|s| s.speed_bound).filter(|b| *b > 0.0 && n0 > 0);
     match resume {
         Some(s) => coupling.restore_state(&s.coupling, &particles.id).map_err(|e| RunError::Resume(e.to_string()))?,
         None => {
@@ -411,6 +451,9 @@ fn drive(
         timed(&mut timers.exchange, || particles.read_from(&dem.seg, n));
         let dem_time = dem.seg.header().time;
         finite::check(&dem.seg, Writer::Peer, n, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
+        if let Some(bound) = speed_bound {
+            diverging::check(&particles, bound, dem_time, &|r| sphere_name(&particles, r))?;
+        }
         let stats = timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state))
             .map_err(|e| RunError::Model(e.to_string()))?;
         timers.coupling_stages = coupling.stage_times();
@@ -499,7 +542,7 @@ fn drive(
     if spec.output.fluid_vtk && fluid.is_some() {
         fluid_start::foam_to_vtk(&dir.fluid)?;
     }
-    Ok(())
+    Ok(scene)
 }
 
 fn write_vtk(dir: &Path, step: u64, time: f64, p: &Particles, force: &[[f64; 3]]) -> Result<(), RunError> {
