@@ -7,11 +7,10 @@
 //!   1 MB tmpfs too small for the copies of the case; both name the file system, its free space
 //!   and the run directory. Needs root (mount); the test fails, not skips, without it.
 
-mod trust_common;
+use tandem_tests::*;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use trust_common::*;
 
 fn one_line_case_error(case: &Path, key: &str) -> String {
     let (o, t) = run(&["check", case.to_str().unwrap()]);
@@ -54,7 +53,16 @@ impl Tmpfs {
 
 impl Drop for Tmpfs {
     fn drop(&mut self) {
-        let _ = Command::new("umount").arg(&self.0).status();
+        // The run's peers may still be on their way out (killed with their coupler) and keep
+        // the file system busy for a moment: retry, then detach it lazily rather than leave a
+        // mount behind on the machine.
+        for _ in 0..50 {
+            if Command::new("umount").arg(&self.0).stderr(std::process::Stdio::null()).status().is_ok_and(|s| s.success()) {
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+        let _ = Command::new("umount").arg("-l").arg(&self.0).status();
     }
 }
 
