@@ -277,7 +277,11 @@ pub fn cells(sc: &Scene, d: &[Derived]) -> Vec<Finding> {
 /// The sphere's own disturbance of the fluid it samples: estimated for a lone sphere falling at
 /// its terminal velocity through cells of its size (the model of `self_induced/`).
 fn self_induced(sc: &Scene, d: &[Derived]) -> Vec<Finding> {
-    let Some(x) = d.iter().filter(|x| x.fact.in_cell == 1 && x.terminal.is_some()).min_by(|a, b| (a.fact.cell / a.fact.d).total_cmp(&(b.fact.cell / b.fact.d))) else {
+    // the lone-sphere estimate: not for a sphere in a bed (its neighbours' feedback dominates)
+    if sc.eps_min_unclamped < 0.9 {
+        return vec![];
+    }
+    let Some(x) = d.iter().filter(|x| x.fact.in_cell == 1 && x.fact.cell_eps > 0.9 && x.terminal.is_some()).min_by(|a, b| (a.fact.cell / a.fact.d).total_cmp(&(b.fact.cell / b.fact.d))) else {
         return vec![];
     };
     let ratio = x.fact.cell / x.fact.d;
@@ -377,7 +381,10 @@ pub fn time_scales(sc: &Scene, d: &[Derived]) -> Vec<Finding> {
                 let tr = num::rayleigh_time(dmin / 2.0, rho, e, nu_p);
                 let share = sc.dt_dem / tr;
                 let number = format!("dt_DEM = {} s = {} of the Rayleigh time {} s", fmt(sc.dt_dem), pct(share), fmt(tr));
-                out.push(if share > 0.2 {
+                let lone = d.len() + sc.clumps.len() <= 1;
+                out.push(if share > 0.2 && lone {
+                    Finding::new("DEM step", Kind::Note, number, "above 20 % of the Rayleigh time, but a lone particle has no contacts to resolve (a wall contact would be)")
+                } else if share > 0.2 {
                     Finding::new("DEM step", Kind::Unstable, number, "above 20 % of the Rayleigh time: contacts are not resolved (overlaps, energy gain); shorten the DEM timestep")
                 } else {
                     Finding::new("DEM step", Kind::Fine, number, "below 20 %")
@@ -413,7 +420,7 @@ pub fn assess(sc: &Scene) -> SceneReport {
     if !d.is_empty() {
         let (dl, dh) = range(d.iter().map(|x| x.fact.d));
         let (rl, rh) = range(d.iter().map(|x| x.fact.rho_p));
-        numbers.push(format!("particles: {} spheres, d {}..{} m, rho_p {}..{} kg/m^3", d.len(), fmt(dl), fmt(dh), fmt(rl), fmt(rh)));
+        numbers.push(format!("particles: {} sphere(s), d {}..{} m, rho_p {}..{} kg/m^3", d.len(), fmt(dl), fmt(dh), fmt(rl), fmt(rh)));
         let (tl, th) = range(d.iter().map(|x| x.tau()));
         numbers.push(format!("response time tau_p = m / (dF/dslip): {}..{} s; coupling interval {} s, DEM step {} s ({})", fmt(tl), fmt(th), fmt(sc.dt_cfd), fmt(sc.dt_dem), sc.scheme.word()));
         if let Some(vt) = d.iter().filter_map(|x| x.terminal).reduce(f64::max) {

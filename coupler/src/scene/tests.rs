@@ -170,6 +170,9 @@ fn the_self_induced_velocity_is_flagged_on_cells_near_the_particle_size_unless_c
     let on = |cell_over_d: f64, corrected: bool| Scene { spheres: vec![sphere(1e-3, 2500.0, cell_over_d)], self_induced: corrected, dt_cfd: t / 20.0, dt_dem: t / 200.0, ..water() };
     assert_eq!(kind_of(&report(&on(2.5, false)), "self-induced velocity"), Some(Kind::Warn));
     assert_eq!(kind_of(&report(&on(2.5, true)), "self-induced velocity"), Some(Kind::Fine));
+    // in a bed the lone-sphere estimate does not apply
+    let bed = Scene { eps_min_unclamped: 0.5, ..on(2.5, false) };
+    assert_eq!(kind_of(&report(&bed), "self-induced velocity"), None);
     // much coarser cells: the feedback spreads over a large fluid mass
     assert_eq!(kind_of(&report(&on(40.0, false)), "self-induced velocity"), None);
 }
@@ -207,9 +210,13 @@ fn a_dem_step_beyond_a_fifth_of_the_rayleigh_time_is_unstable() {
     let tr = super::numbers::rayleigh_time(0.5e-3, 2500.0, 1e7, 0.3);
     let ok = Scene { dt_dem: 0.1 * tr, ..water() };
     assert_eq!(kind_of(&report(&ok), "DEM step"), Some(Kind::Fine));
-    let bad = Scene { dt_dem: 0.5 * tr, ..water() };
+    let two = vec![sphere(1e-3, 2500.0, 5.0); 2];
+    let bad = Scene { dt_dem: 0.5 * tr, spheres: two, ..water() };
     assert_eq!(kind_of(&report(&bad), "DEM step"), Some(Kind::Unstable));
     assert!(report(&bad).verdict().contains("UNSTABLE"));
+    // a lone sphere has nothing to collide with but walls: said, not judged unstable
+    let lone = Scene { dt_dem: 0.5 * tr, ..water() };
+    assert_eq!(kind_of(&report(&lone), "DEM step"), Some(Kind::Note));
 }
 
 #[test]
