@@ -56,8 +56,12 @@ enum Command {
     Study {
         case: PathBuf,
         /// KEY=v1,v2,... e.g. coupling.interval=10,50,100 or void_fraction.model=centre,divided
-        #[arg(long, required = true)]
+        #[arg(long, required_unless_present = "cross")]
         vary: Vec<tandem::study::Vary>,
+        /// KEY=v1,v2,...: a knob of a grid; every combination of the --cross knobs (and of the
+        /// --vary group) is run, and the Pareto front of error against wall time is marked.
+        #[arg(long)]
+        cross: Vec<tandem::study::Vary>,
         /// Study directory (default: runs/study-<case>-<date>-<time>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -232,11 +236,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("{}: ok ({} force models, end time {} s)", case.display(), c.spec.forces.len(), c.spec.coupling.end_time);
             Ok(())
         }
-        Command::Study { case, vary, out } => {
+        Command::Study { case, vary, cross, out } => {
             install_signal_handlers();
             let name = tandem::models::load_case(&case)?.spec.case.name;
             let out = out.unwrap_or_else(|| default_out_dir(&format!("study-{name}")));
-            let rows = tandem::study::run_study(&case, &vary, &out, Some(&INTERRUPTED), |l| eprintln!("{l}"))?;
+            let rows = tandem::study::run_study(&case, &vary, &cross, &out, Some(&INTERRUPTED), |l| eprintln!("{l}"))?;
             println!("{}", tandem::study::summary(&rows));
             println!("tandem: study table {}, plot {}", out.join("study.csv").display(), out.join("study.svg").display());
             Ok(())

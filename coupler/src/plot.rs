@@ -62,28 +62,84 @@ pub fn pressure_drop(path: &Path, samples: &[DpSample], weight: f64, u_mf: f64, 
     Ok(())
 }
 
-/// Figure of merit (largest relative error of the check) against wall time, one point per variant.
-pub fn trade_off(path: &Path, rows: &[crate::study::StudyRow]) -> Result<(), String> {
+/// One variant of a study, as the trade-off plot needs it.
+pub struct TradePoint {
+    pub label: String,
+    pub wall: f64,
+    pub error_pct: f64,
+    pub passed: bool,
+    pub pareto: bool,
+}
+
+/// An axis range from the data: log when it spans more than a factor 20 (and is positive).
+fn axis(values: impl Iterator<Item = f64> + Clone) -> (f64, f64, bool) {
+    let lo = values.clone().filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min);
+    let hi = values.fold(0.0, f64::max).max(1e-12);
+    if lo.is_finite() && hi / lo > 20.0 {
+        (lo / 1.6, hi * 1.6, true)
+    } else {
+        (0.0, hi * 1.2, false)
+    }
+}
+
+/// Figure of merit (largest relative error of the check, %) against wall time, one point per
+/// variant: the Pareto front drawn as a step line, the check's tolerance as a dashed line, log
+/// axes where the range calls for it, labels kept on the canvas (to the left of points in the
+/// right third).
+pub fn trade_off(path: &Path, points: &[TradePoint], tolerance_pct: Option<f64>) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-    let ok: Vec<&crate::study::StudyRow> = rows.iter().filter(|r| r.wall.is_finite() && r.merit.is_finite()).collect();
-    let w_max = ok.iter().map(|r| r.wall).fold(0.0, f64::max).max(1e-9) * 1.45;
-    let m_max = ok.iter().map(|r| 100.0 * r.merit).fold(0.0, f64::max).max(1e-9) * 1.15;
-    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    let ok: Vec<&TradePoint> = points.iter().filter(|r| r.wall.is_finite() && r.error_pct.is_finite()).collect();
+    let (x0, x1, xlog) = axis(ok.iter().map(|r| r.wall));
+    let (y0, y1, ylog) = axis(ok.iter().map(|r| r.error_pct).chain(tolerance_pct));
+    // a zero error has no place on a log axis: it sits at the bottom
+    let y_of = |y: f64| if ylog { y.max(y0) } else { y };
+    let root = SVGBackend::new(path, (1000, 650)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption("accuracy vs time", ("sans-serif", 22))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..w_max, 0.0..m_max)
-        .map_err(|e| err(&e))?;
-    chart.configure_mesh().x_desc("wall time [s]").y_desc("largest check error [%]").draw().map_err(|e| err(&e))?;
-    chart
-        .draw_series(ok.iter().map(|r| {
-            let color = if r.passed { BLUE } else { RED };
-            EmptyElement::at((r.wall, 100.0 * r.merit)) + Circle::new((0, 0), 4, color.filled()) + Text::new(r.label.clone(), (6, -12), ("sans-serif", 13))
-        }))
-        .map_err(|e| err(&e))?;
+    let mut builder = ChartBuilder::on(&root);
+    builder.caption("accuracy vs time (Pareto front in blue)", ("sans-serif", 22)).margin(20).x_label_area_size(45).y_label_area_size(70);
+    macro_rules! draw {
+        ($chart:expr) => {{
+            let mut chart = $chart.map_err(|e| err(&e))?;
+            chart.configure_mesh().x_desc(if xlog { "wall time [s] (log)" } else { "wall time [s]" }).y_desc(if ylog { "largest check error [%] (log)" } else { "largest check error [%]" }).draw().map_err(|e| err(&e))?;
+            if let Some(t) = tolerance_pct {
+                chart
+                    .draw_series(DashedLineSeries::new([(x0, t), (x1, t)], 8, 5, RED.stroke_width(1)))
+                    .map_err(|e| err(&e))?
+                    .label(format!("check tolerance {t:.3} %"))
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+            }
+            let mut front: Vec<(f64, f64)> = ok.iter().filter(|r| r.pareto).map(|r| (r.wall, y_of(r.error_pct))).collect();
+            front.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut steps = vec![];
+            for (i, p) in front.iter().enumerate() {
+                if i > 0 {
+                    steps.push((p.0, front[i - 1].1));
+                }
+                steps.push(*p);
+            }
+            chart
+                .draw_series(LineSeries::new(steps, BLUE.stroke_width(2)))
+                .map_err(|e| err(&e))?
+                .label("Pareto front")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+            let right = |x: f64| if xlog { (x.ln() - x0.ln()) / (x1.ln() - x0.ln()) > 0.62 } else { (x - x0) / (x1 - x0) > 0.62 };
+            chart
+                .draw_series(ok.iter().map(|r| {
+                    let color = if !r.passed { RED } else if r.pareto { BLUE } else { BLACK };
+                    let text = r.label.clone();
+                    let dx = if right(r.wall) { -8 - 6 * text.len() as i32 } else { 8 };
+                    EmptyElement::at((r.wall, y_of(r.error_pct))) + Circle::new((0, 0), 4, color.filled()) + Text::new(text, (dx, -12), ("sans-serif", 11))
+                }))
+                .map_err(|e| err(&e))?;
+            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).position(SeriesLabelPosition::UpperRight).draw().map_err(|e| err(&e))?;
+        }};
+    }
+    match (xlog, ylog) {
+        (true, true) => draw!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())),
+        (true, false) => draw!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)),
+        (false, true) => draw!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())),
+        (false, false) => draw!(builder.build_cartesian_2d(x0..x1, y0..y1)),
+    }
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }

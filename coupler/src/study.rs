@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-//! `tandem study`: runs a case once per value of one or more keys (varied together) and shows
-//! what accuracy costs in time: a table and a plot of the figure of merit (the case's reference
-//! check: its largest relative error) against wall time.
+//! `tandem study`: runs a case once per value of one or more keys (varied together) and, with
+//! `--cross`, once per combination of several knobs (a grid), and shows what accuracy costs in
+//! time: a table and a plot of the figure of merit (the case's reference check: its largest
+//! relative error) against wall time, with the Pareto front (no other variant is both faster and
+//! more accurate) marked and drawn.
 
 use crate::schedule::{self, RunOptions};
 use std::path::{Path, PathBuf};
@@ -55,6 +57,10 @@ pub struct StudyRow {
     /// Largest relative error of the check's rows (NaN when the run failed).
     pub merit: f64,
     pub passed: bool,
+    /// The tightest tolerance of the check's rows (below it every row passes), NaN if unknown.
+    pub tolerance: f64,
+    /// On the Pareto front of (wall, merit).
+    pub pareto: bool,
     pub run_dir: PathBuf,
     pub error: Option<String>,
 }
@@ -163,27 +169,50 @@ fn absolute_paths(doc: &mut toml::Value, dir: &Path) {
     }
 }
 
-/// Runs the study; every run directory and the study's table and plot go under `out`.
-pub fn run_study(case_file: &Path, vary: &[Vary], out: &Path, interrupt: Option<&'static std::sync::atomic::AtomicBool>, mut log: impl FnMut(&str)) -> Result<Vec<StudyRow>, StudyError> {
-    let base = crate::models::load_case(case_file)?;
-    if base.spec.check.is_none() {
-        return Err(StudyError::NoCheck);
-    }
-    let n = vary.first().map(|v| v.values.len()).unwrap_or(0);
+/// The variants: the `vary` keys zipped (one value of each per variant), crossed with every
+/// combination of the `cross` knobs (the first knob varies slowest). Each variant is its
+/// (key, value) pairs.
+pub fn variants(vary: &[Vary], cross: &[Vary]) -> Result<Vec<Vec<(String, String)>>, StudyError> {
+    let n = vary.first().map(|v| v.values.len()).unwrap_or(1);
     for v in vary {
         if v.values.len() != n {
             return Err(StudyError::Lengths { a: vary[0].key.clone(), na: n, b: v.key.clone(), nb: v.values.len() });
         }
     }
+    let mut out: Vec<Vec<(String, String)>> = (0..n).map(|i| vary.iter().map(|v| (v.key.clone(), v.values[i].clone())).collect()).collect();
+    for knob in cross {
+        out = out.iter().flat_map(|base| knob.values.iter().map(move |x| base.iter().cloned().chain([(knob.key.clone(), x.clone())]).collect())).collect();
+    }
+    Ok(out)
+}
+
+/// Which points (wall, error) are on the Pareto front: no other point is at most as slow and at
+/// most as wrong, and better in one. Points with a non-finite coordinate are never on it.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    points
+        .iter()
+        .map(|p| finite(p) && !points.iter().any(|q| finite(q) && q.0 <= p.0 && q.1 <= p.1 && (q.0 < p.0 || q.1 < p.1)))
+        .collect()
+}
+
+/// Runs the study; every run directory and the study's table and plot go under `out`.
+pub fn run_study(case_file: &Path, vary: &[Vary], cross: &[Vary], out: &Path, interrupt: Option<&'static std::sync::atomic::AtomicBool>, mut log: impl FnMut(&str)) -> Result<Vec<StudyRow>, StudyError> {
+    let base = crate::models::load_case(case_file)?;
+    if base.spec.check.is_none() {
+        return Err(StudyError::NoCheck);
+    }
+    let all = variants(vary, cross)?;
+    let n = all.len();
     let text = std::fs::read_to_string(case_file).map_err(|source| StudyError::Io { path: case_file.into(), source })?;
     std::fs::create_dir_all(out).map_err(|source| StudyError::Io { path: out.into(), source })?;
     let mut rows = Vec::new();
-    for i in 0..n {
+    for (i, pairs) in all.iter().enumerate() {
         let mut doc: toml::Value = toml::from_str(&text).map_err(|e| StudyError::Key { file: case_file.into(), key: "(file)".into(), what: e.to_string() })?;
         let mut label = Vec::new();
-        for v in vary {
-            set_key(&mut doc, &v.key, typed(&v.values[i])).map_err(|what| StudyError::Key { file: case_file.into(), key: v.key.clone(), what })?;
-            label.push(format!("{}={}", v.key, v.values[i]));
+        for (key, value) in pairs {
+            set_key(&mut doc, key, typed(value)).map_err(|what| StudyError::Key { file: case_file.into(), key: key.clone(), what })?;
+            label.push(format!("{key}={value}"));
         }
         let label = label.join(" ");
         // The variant lives in the study directory; its paths (varied or not) point back at the
@@ -196,18 +225,24 @@ pub fn run_study(case_file: &Path, vary: &[Vary], out: &Path, interrupt: Option<
         let run_dir = out.join(format!("run-{i}"));
         log(&format!("study: run {}/{n}: {label}", i + 1));
         let opts = RunOptions::new(run_dir.clone(), interrupt);
+        let failed = |e: String| StudyRow { label: label.clone(), wall: f64::NAN, cfd: f64::NAN, dem: f64::NAN, coupling: f64::NAN, merit: f64::NAN, passed: false, tolerance: f64::NAN, pareto: false, run_dir: run_dir.clone(), error: Some(e) };
         let row = match schedule::run_case(&case, &opts, |_| {}) {
             Ok(outcome) => {
                 let w = outcome.report.wall_seconds;
                 let verdict = crate::tutorials::check(&case, &outcome.run_dir);
-                let (merit, passed, error) = match verdict {
-                    Some(Ok(v)) => (v.rows.iter().map(|r| r.rel_error()).fold(0.0, f64::max), v.passed(), None),
-                    Some(Err(e)) => (f64::NAN, false, Some(e.to_string())),
-                    None => (f64::NAN, false, Some("no check".into())),
+                let (merit, passed, tolerance, error) = match verdict {
+                    Some(Ok(v)) => (
+                        v.rows.iter().map(|r| r.rel_error()).fold(0.0, f64::max),
+                        v.passed(),
+                        v.rows.iter().filter(|r| r.not_evaluated.is_none()).map(|r| r.tolerance).fold(f64::INFINITY, f64::min),
+                        None,
+                    ),
+                    Some(Err(e)) => (f64::NAN, false, f64::NAN, Some(e.to_string())),
+                    None => (f64::NAN, false, f64::NAN, Some("no check".into())),
                 };
-                StudyRow { label, wall: w.total, cfd: w.cfd, dem: w.dem, coupling: w.coupling, merit, passed, run_dir, error }
+                StudyRow { label, wall: w.total, cfd: w.cfd, dem: w.dem, coupling: w.coupling, merit, passed, tolerance, pareto: false, run_dir, error }
             }
-            Err(e) => StudyRow { label, wall: f64::NAN, cfd: f64::NAN, dem: f64::NAN, coupling: f64::NAN, merit: f64::NAN, passed: false, run_dir, error: Some(e.to_string()) },
+            Err(e) => failed(e.to_string()),
         };
         log(&format!("study:   wall {:.2} s, largest check error {:.3} %{}", row.wall, 100.0 * row.merit, if row.passed { "" } else { " (check failed)" }));
         rows.push(row);
@@ -215,17 +250,23 @@ pub fn run_study(case_file: &Path, vary: &[Vary], out: &Path, interrupt: Option<
             break;
         }
     }
+    let front = pareto_front(&rows.iter().map(|r| (r.wall, r.merit)).collect::<Vec<_>>());
+    for (r, f) in rows.iter_mut().zip(front) {
+        r.pareto = f;
+    }
     write_table(out, &rows)?;
-    let _ = crate::plot::trade_off(&out.join("study.svg"), &rows);
+    let points: Vec<crate::plot::TradePoint> = rows.iter().map(|r| crate::plot::TradePoint { label: r.label.clone(), wall: r.wall, error_pct: 100.0 * r.merit, passed: r.passed, pareto: r.pareto }).collect();
+    let tol = rows.iter().map(|r| r.tolerance).filter(|t| t.is_finite()).fold(f64::INFINITY, f64::min);
+    let _ = crate::plot::trade_off(&out.join("study.svg"), &points, tol.is_finite().then_some(100.0 * tol));
     Ok(rows)
 }
 
 fn write_table(out: &Path, rows: &[StudyRow]) -> Result<(), StudyError> {
     let path = out.join("study.csv");
-    let mut t = String::from("variant,wall [s],cfd [s],dem [s],coupling [s],largest check error [-],check passed,run dir,error\n");
+    let mut t = String::from("variant,wall [s],cfd [s],dem [s],coupling [s],largest check error [-],check passed,pareto front,run dir,error\n");
     for r in rows {
         t.push_str(&format!(
-            "\"{}\",{:.4},{:.4},{:.4},{:.4},{:.6e},{},{},\"{}\"\n",
+            "\"{}\",{:.4},{:.4},{:.4},{:.4},{:.6e},{},{},{},\"{}\"\n",
             r.label,
             r.wall,
             r.cfd,
@@ -233,6 +274,7 @@ fn write_table(out: &Path, rows: &[StudyRow]) -> Result<(), StudyError> {
             r.coupling,
             r.merit,
             r.passed,
+            r.pareto,
             r.run_dir.display(),
             r.error.clone().unwrap_or_default().replace('"', "'").replace('\n', " ")
         ));
@@ -243,10 +285,12 @@ fn write_table(out: &Path, rows: &[StudyRow]) -> Result<(), StudyError> {
 /// The verdict: the cheapest variant that passes its check, against the most accurate one.
 pub fn summary(rows: &[StudyRow]) -> String {
     let mut s = String::new();
-    s.push_str(&format!("  {:<44} {:>9} {:>14}  check\n", "variant", "wall [s]", "largest error"));
+    s.push_str(&format!("  {:<44} {:>9} {:>14}  check  front\n", "variant", "wall [s]", "largest error"));
     for r in rows {
-        s.push_str(&format!("  {:<44} {:>9.2} {:>13.3}%  {}\n", r.label, r.wall, 100.0 * r.merit, if r.passed { "pass" } else { "FAIL" }));
+        s.push_str(&format!("  {:<44} {:>9.2} {:>13.3}%  {}   {}\n", r.label, r.wall, 100.0 * r.merit, if r.passed { "pass" } else { "FAIL" }, if r.pareto { "*" } else { "" }));
     }
+    let front: Vec<&str> = rows.iter().filter(|r| r.pareto).map(|r| r.label.as_str()).collect();
+    s.push_str(&format!("  Pareto front (no variant both faster and more accurate): {}\n", front.join("; ")));
     let best_acc = rows.iter().filter(|r| r.merit.is_finite()).min_by(|a, b| a.merit.total_cmp(&b.merit));
     let cheapest_pass = rows.iter().filter(|r| r.passed).min_by(|a, b| a.wall.total_cmp(&b.wall));
     match (cheapest_pass, best_acc) {
@@ -269,6 +313,26 @@ pub fn summary(rows: &[StudyRow]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn crossed_knobs_make_every_combination_with_the_zipped_keys() {
+        let v = |s: &str| s.parse::<Vary>().unwrap();
+        let all = variants(&[v("coupling.interval=10,100"), v("fluid.dt=1e-4,1e-3")], &[v("void_fraction.model=centre,divided,bigParticle")]).unwrap();
+        assert_eq!(all.len(), 6);
+        assert_eq!(all[0], [("coupling.interval".into(), "10".into()), ("fluid.dt".into(), "1e-4".into()), ("void_fraction.model".into(), "centre".into())]);
+        assert_eq!(all[5][0].1, "100");
+        assert_eq!(all[5][2].1, "bigParticle");
+        let only_cross = variants(&[], &[v("a=1,2"), v("b=x,y,z")]).unwrap();
+        assert_eq!(only_cross.len(), 6);
+        assert!(variants(&[v("a=1,2"), v("b=1")], &[]).is_err());
+    }
+
+    #[test]
+    fn the_pareto_front_holds_the_points_nothing_beats_in_both() {
+        // (wall, error): (1, 5) and (3, 1) and (2, 2) are not dominated; (3, 3) by (2, 2); NaN never
+        let f = pareto_front(&[(1.0, 5.0), (3.0, 3.0), (3.0, 1.0), (2.0, 2.0), (f64::NAN, 0.0), (1.0, 6.0)]);
+        assert_eq!(f, [true, false, true, true, false, false]);
+    }
 
     #[test]
     fn a_varied_value_may_be_an_inline_table_replacing_a_whole_force() {
