@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//! The stability envelope, on the real coupled codes: settings known to be bad are flagged by the
+//! scene report before the first step, and a run that goes unstable by nature stops with a clear
+//! message instead of producing NaN or running on; the same scene with a stable setting stays
+//! finite and within the physical bound. Cheap cases only (the settling sphere, a few coupling
+//! steps; the packed bed's scene without its run): the long hard cases are in stability.rs.
+
+use std::path::Path;
+
+use tandem_tests::*;
+
+/// The settling sphere (d = 100 um, rho_p = 3000, rho_f = 10, nu = 1e-5, Di Felice) has its
+/// drag slope K = dF/dslip at the terminal velocity; tau_p = m / K ~ 0.012 s. A coupling step of
+/// 0.03 s is ~2.5 tau_p: the drag of each compute, held over the step, overshoots (forward Euler
+/// in the particle velocity is stable below 2 tau_p only).
+const H_BAD: &str = "0.03";
+
+fn long_step_case(test: &str, momentum: &str) -> std::path::PathBuf {
+    let mut dem = vec![];
+    if momentum == "implicit_particle" {
+        dem.push(("fix     cfd2 all couple/cfd/force", "fix     cfd2 all couple/cfd/force/implicit"));
+    }
+    settling(
+        test,
+        &[
+            ("interval = 100 ", "interval = 3000 "),
+            // 5 steps: ~12 tau_p, before the sphere (2.5 cm above the floor) lands
+            ("end_time = 0.15", "end_time = 0.15"),
+            ("rho = 10.0", &format!("rho = 10.0\ndt = {H_BAD}")),
+            ("momentum = \"implicit\"", &format!("momentum = \"{momentum}\"")),
+        ],
+        &dem,
+    )
+}
+
+fn finite_series(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let (h, rows) = series(out);
+    for (i, r) in rows.iter().enumerate() {
+        assert!(r.iter().all(|v| v.is_finite()), "series row {i} is not finite: {r:?}");
+    }
+    (h, rows)
+}
+
+/// The settling sphere under Di Felice's law at eps = 1 (Cd = (0.63 + 4.8 / sqrt(Re))^2): the
+/// force balance's terminal velocity (bisection), and W / K(0), the speed it heads for with the
+/// drag coefficient frozen at rest (implicit_particle's first step: K = F / slip grows with the
+/// slip for this law, so no step can freeze a smaller K), m/s.
+fn terminal_velocity() -> (f64, f64) {
+    let (d, rho_p, rho_f, nu, g) = (1e-4f64, 3000.0, 10.0, 1e-5, 9.81);
+    let w = (rho_p - rho_f) * std::f64::consts::PI / 6.0 * d.powi(3) * g;
+    let area = std::f64::consts::PI / 4.0 * d * d;
+    let drag = |u: f64| {
+        let cd = (0.63 + 4.8 / (d * u / nu).sqrt()).powi(2);
+        0.5 * rho_f * u * u * cd * area
+    };
+    let (mut lo, mut hi) = (1e-9, 10.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if drag(mid) < w {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    // u -> 0: F -> 0.5 rho_f u^2 area 4.8^2 nu / (d u)
+    let k0 = 0.5 * rho_f * area * 4.8 * 4.8 * nu / d;
+    (lo, w / k0)
+}
+
+fn scene_kinds(out: &Path, topic: &str) -> Vec<String> {
+    let r = report(out);
+    r["scene"]["findings"].as_array().unwrap_or(&vec![]).iter().filter(|f| f["topic"] == topic).map(|f| f["kind"].as_str().unwrap_or_default().to_string()).collect()
+}
+
+#[test]
+fn a_coupling_step_beyond_twice_the_response_time_is_flagged_and_stopped_before_nan() {
+    let case = long_step_case("envelope-long-step", "implicit");
+    let out = root_of(&case).join("run");
+    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
+    // flagged before the first step, with the way out named
+    assert!(t.contains("scene: verdict: UNSTABLE"), "{t}");
+    assert!(t.contains("coupling interval") && t.contains("implicit_particle any"), "{t}");
+    assert_eq!(scene_kinds(&out, "coupling interval"), ["unstable"]);
+    // the oscillation grows (the drag law stiffens with speed): the run must stop with the
+    // diverging message, every value it wrote finite
+    assert!(!o.status.success(), "a growing oscillation ran on:\n{t}");
+    assert!(t.contains("diverging:") && t.contains("stable coupling interval"), "{t}");
+    let (h, rows) = finite_series(&out);
+    let n = column(&h, "spheres_inside");
+    assert!(rows.iter().all(|r| r[n] == 1.0), "sphere count");
+}
+
+#[test]
+fn the_same_step_with_implicit_particle_is_not_flagged_and_settles_at_the_force_balance() {
+    let case = long_step_case("envelope-long-step-ip", "implicit_particle");
+    let out = root_of(&case).join("run");
+    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
+    assert!(o.status.success(), "{t}");
+    assert_eq!(scene_kinds(&out, "coupling interval"), ["fine"]);
+    let (h, rows) = finite_series(&out);
+    let (vy, n) = (column(&h, "v_mean_y"), column(&h, "spheres_inside"));
+    let (vt, v_frozen) = terminal_velocity();
+    assert!(v_frozen > vt);
+    for r in &rows {
+        assert!(r[n] == 1.0, "sphere count");
+        // 0.1 %: the DEM's own integration of the frozen drag over 3000 steps
+        assert!(-r[vy] <= 1.001 * v_frozen && r[vy] <= 1e-9, "v_y = {} vs W / K(0) = {v_frozen}", r[vy]);
+    }
+    // after 12 tau_p it has settled at the force balance within the tutorial check's 5 %
+    let last = rows.last().unwrap()[vy];
+    assert!(((-last) / vt - 1.0).abs() < 0.05, "{last} vs {vt}");
+}
+
+#[test]
+fn a_dense_bed_on_cells_under_two_diameters_is_flagged_before_it_runs() {
+    // tutorials/packedBed/ci.toml: 4000 spheres of 1 mm poured into cells of 1.6 mm
+    let case = tutorial_copy("envelope-dense-bed", "packedBed", "ci.toml", &[]);
+    let (o, t) = run(&["scene", case.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{t}");
+    let json_start = t.find('{').unwrap();
+    let r: serde_json::Value = serde_json::from_str(t[json_start..].trim_end()).unwrap_or_else(|e| panic!("{e}: {t}"));
+    let kinds = |topic: &str| r["findings"].as_array().unwrap().iter().filter(|f| f["topic"] == topic).map(|f| f["kind"].as_str().unwrap().to_string()).collect::<Vec<_>>();
+    assert_eq!(kinds("dense bed on fine cells"), ["warn"], "{t}");
+    // a bed's spheres share cells: the lone-sphere self-induced estimate is not applied to them
+    assert!(kinds("self-induced velocity").is_empty(), "{t}");
+}
