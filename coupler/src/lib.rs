@@ -21,6 +21,7 @@ pub mod models;
 pub mod output;
 pub mod peer;
 pub mod plot;
+pub mod probe;
 pub mod progress;
 pub mod rundir;
 pub mod scene;

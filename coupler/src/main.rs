@@ -50,6 +50,14 @@ enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+        /// Then run short coupled probes (the first tenth of the end time) with every listed
+        /// force and without each non-drag one, and write a pruned case without the negligible
+        /// ones (under --out).
+        #[arg(long)]
+        probe: bool,
+        /// Where the probes go (default: runs/probe-<case>-<date>-<time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Run a case once per value of KEY (keys given together vary together) and show accuracy
     /// against wall time: study.csv, study.svg and a verdict.
@@ -275,7 +283,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Command::Scene { case, json } => {
+        Command::Scene { case, json, probe, out: probe_out } => {
             install_signal_handlers();
             let file = if case.is_dir() { case.join("case.toml") } else { case.clone() };
             let case = tandem::models::load_case(&file)?;
@@ -288,6 +296,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 println!("{}", serde_json::to_string_pretty(&scene)?);
             } else {
                 println!("{scene}");
+            }
+            if probe {
+                let dir = probe_out.unwrap_or_else(|| default_out_dir(&format!("probe-{}", case.spec.case.name)));
+                let report = tandem::probe::probe(&file, &dir, Some(&INTERRUPTED), |l| eprintln!("{l}"))?;
+                println!("{report}");
             }
             Ok(())
         }

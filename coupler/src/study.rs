@@ -106,7 +106,7 @@ fn typed(v: &str) -> toml::Value {
 }
 
 /// Sets `a.b[2].c` in a TOML document; the key must exist up to its last part.
-fn set_key(doc: &mut toml::Value, key: &str, value: toml::Value) -> Result<(), String> {
+pub(crate) fn set_key(doc: &mut toml::Value, key: &str, value: toml::Value) -> Result<(), String> {
     let mut cur = doc;
     let parts: Vec<&str> = key.split('.').collect();
     for (i, part) in parts.iter().enumerate() {
@@ -136,7 +136,7 @@ fn set_key(doc: &mut toml::Value, key: &str, value: toml::Value) -> Result<(), S
 /// Makes the case's relative paths absolute from `dir` (the original case file's directory):
 /// the input files, the clump templates, and a force parameter naming an existing file (e.g.
 /// MultiSphereDrag's coefficient file; names like "unity" stay as they are).
-fn absolute_paths(doc: &mut toml::Value, dir: &Path) {
+pub(crate) fn absolute_paths(doc: &mut toml::Value, dir: &Path) {
     let abs = |v: &mut toml::Value, only_existing: bool| {
         if let toml::Value::String(p) = v {
             let path = Path::new(p.as_str());
