@@ -20,9 +20,9 @@
 //! projection as PISO with Rhie-Chow fluxes), computed once per cell shape on a periodic
 //! lattice; beyond a few cells and a few dozen steps the continuous transient Stokeslet of a
 //! Gaussian with the cells' second moment takes over ([`far_field`]), where the discretization
-//! no longer matters. Measured on the settling sphere through cells of 5 d and 3.33 d (and 2.5 d
-//! where the table has it), the corrected terminal velocity is within 0.3 % of the force balance
-//! against +3.8 % and +6.2 % uncorrected (docs/results/fine-mesh.md). Unbounded fluid at rest
+//! no longer matters. Measured on the settling sphere through cells of 5 d, 3.33 d and 2.5 d, the
+//! corrected terminal velocity is within 0.5 % of the force balance, against +3.8 % to +7.4 %
+//! uncorrected (docs/results/fine-mesh.md; 2 d and 1.5 d not measured yet). Unbounded fluid at rest
 //! around the particle is assumed: walls
 //! closer than a few cells and the fluid's own advection of the disturbance are left out.
 
