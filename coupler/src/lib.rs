@@ -6,6 +6,7 @@ pub mod voidfraction;
 pub mod drag;
 pub mod clumps;
 pub mod forces;
+pub mod self_induced;
 
 pub mod binaries;
 pub mod case;
@@ -20,8 +21,10 @@ pub mod models;
 pub mod output;
 pub mod peer;
 pub mod plot;
+pub mod probe;
 pub mod progress;
 pub mod rundir;
+pub mod scene;
 pub mod schedule;
 pub mod study;
 pub mod tutorials;

@@ -41,13 +41,35 @@ enum Command {
     },
     /// Check a case file without running anything.
     Check { case: PathBuf },
+    /// The scene's dimensionless numbers and what follows from each: effects it needs that the
+    /// case leaves out, listed ones that are negligible, settings that go unstable. Starts the
+    /// peers for their first state and stops them.
+    Scene {
+        /// The case file, or a directory holding case.toml.
+        case: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Then run short coupled probes (the first tenth of the end time) with every listed
+        /// force and without each non-drag one, and write a pruned case without the negligible
+        /// ones (under --out).
+        #[arg(long)]
+        probe: bool,
+        /// Where the probes go (default: runs/probe-<case>-<date>-<time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run a case once per value of KEY (keys given together vary together) and show accuracy
     /// against wall time: study.csv, study.svg and a verdict.
     Study {
         case: PathBuf,
         /// KEY=v1,v2,... e.g. coupling.interval=10,50,100 or void_fraction.model=centre,divided
-        #[arg(long, required = true)]
+        #[arg(long, required_unless_present = "cross")]
         vary: Vec<tandem::study::Vary>,
+        /// KEY=v1,v2,...: a knob of a grid; every combination of the --cross knobs (and of the
+        /// --vary group) is run, and the Pareto front of error against wall time is marked.
+        #[arg(long)]
+        cross: Vec<tandem::study::Vary>,
         /// Study directory (default: runs/study-<case>-<date>-<time>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -236,11 +258,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("{}: ok ({} force models, end time {} s)", case.display(), c.spec.forces.len(), c.spec.coupling.end_time);
             Ok(())
         }
-        Command::Study { case, vary, out } => {
+        Command::Study { case, vary, cross, out } => {
             install_signal_handlers();
             let name = tandem::models::load_case(&case)?.spec.case.name;
             let out = out.unwrap_or_else(|| default_out_dir(&format!("study-{name}")));
-            let rows = tandem::study::run_study(&case, &vary, &out, Some(&INTERRUPTED), |l| eprintln!("{l}"))?;
+            let rows = tandem::study::run_study(&case, &vary, &cross, &out, Some(&INTERRUPTED), |l| eprintln!("{l}"))?;
             println!("{}", tandem::study::summary(&rows));
             println!("tandem: study table {}, plot {}", out.join("study.csv").display(), out.join("study.svg").display());
             Ok(())
@@ -296,6 +318,27 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("tandem: profiles {}, {}; runtime table {}", out.join("profiles.svg").display(), out.join("profiles.csv").display(), out.join("runtime.csv").display());
             Ok(())
         }
+        Command::Scene { case, json, probe, out: probe_out } => {
+            install_signal_handlers();
+            let file = if case.is_dir() { case.join("case.toml") } else { case.clone() };
+            let case = tandem::models::load_case(&file)?;
+            let out = std::env::temp_dir().join(format!("tandem-scene-{}-{}", case.spec.case.name, std::process::id()));
+            let opts = RunOptions { scene_only: true, ..RunOptions::new(out.clone(), Some(&INTERRUPTED)) };
+            let result = schedule::run_case(&case, &opts, |_: &StepInfo| {});
+            let _ = std::fs::remove_dir_all(&out);
+            let scene = result?.scene.context("the scene report was not made")?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&scene)?);
+            } else {
+                println!("{scene}");
+            }
+            if probe {
+                let dir = probe_out.unwrap_or_else(|| default_out_dir(&format!("probe-{}", case.spec.case.name)));
+                let report = tandem::probe::probe(&file, &dir, Some(&INTERRUPTED), |l| eprintln!("{l}"))?;
+                println!("{report}");
+            }
+            Ok(())
+        }
         Command::ImportCfdem { dir, out } => {
             let imp = tandem::cfdem::import(&dir)?;
             let text = tandem::cfdem::to_toml(&imp)?;
@@ -315,7 +358,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 if let Ok((_, _, Some(how))) = tandem::output::liveness::describe(&run_dir) {
                     println!("tandem: {how}");
                 }
-                let opts = RunOptions { out_dir: run_dir.clone(), interrupt: Some(&INTERRUPTED) };
+                let opts = RunOptions::new(run_dir.clone(), Some(&INTERRUPTED));
                 let result = schedule::resume_run(&opts, |s: &StepInfo| progress.update(s));
                 progress.finish();
                 let outcome = result?;
@@ -360,7 +403,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             };
             let out = out.unwrap_or_else(|| default_out_dir(&case.spec.case.name));
-            let opts = RunOptions { out_dir: out, interrupt: Some(&INTERRUPTED) };
+            let opts = RunOptions { on_scene: Some(print_scene_brief), ..RunOptions::new(out, Some(&INTERRUPTED)) };
             let result = schedule::run_case(&case, &opts, |s: &StepInfo| progress.update(s));
             progress.finish();
             if embedded {
@@ -373,6 +416,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             finish(outcome, Some(&case))
         }
+    }
+}
+
+/// What `tandem run` prints before its first step: the scene's verdict and what calls for action.
+fn print_scene_brief(r: &tandem::scene::SceneReport) {
+    for l in r.brief() {
+        println!("tandem: {l}");
     }
 }
 

@@ -94,6 +94,11 @@ impl Case {
                 return Err(self.invalid("fluid.dt", format!("expected a positive time step in s, got {dt}")));
             }
         }
+        if let Some(f) = s.fluid.mesh_refinement {
+            if !(f.is_finite() && f > 0.0) {
+                return Err(self.invalid("fluid.mesh_refinement", format!("expected a factor > 0 on the blocks' cell counts, got {f}")));
+            }
+        }
         if !(s.coupling.ksl_limit > 0.0) {
             return Err(self.invalid("coupling.ksl_limit", format!("expected a positive coefficient in kg/(m^3 s) (or inf), got {}", s.coupling.ksl_limit)));
         }
@@ -125,6 +130,12 @@ impl Case {
         }
         if !(s.coupling.startup_timeout_s > 0.0 && s.coupling.startup_timeout_s.is_finite()) {
             return Err(self.invalid("coupling.startup_timeout_s", "expected a positive number of seconds"));
+        }
+        if s.coupling.self_induced != SelfInduced::Off && s.clumps.is_some() {
+            return Err(self.invalid(
+                "coupling.self_induced",
+                "the self-induced velocity correction is for free spheres; a case with [clumps] must use \"off\"",
+            ));
         }
         let vf = &s.void_fraction;
         if !(vf.min > 0.0 && vf.min < 1.0) {
