@@ -4,6 +4,7 @@
 pub mod mesh;
 pub mod voidfraction;
 pub mod drag;
+pub mod dragcfd;
 pub mod clumps;
 pub mod forces;
 

@@ -87,6 +87,55 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Drag of fixed particles by CFD (blockMesh + snappyHexMesh + simpleFoam, forces function
+    /// objects): one dataset row per shape, orientation and Re; resumes a partly done dataset.
+    DragCfd(DragCfdArgs),
+}
+
+#[derive(clap::Args)]
+struct DragCfdArgs {
+    /// Shapes: sphere, chainN, cylinderN, square, hexagon, torusN (touching spheres; @S for the
+    /// spacing, e.g. cylinder4@0.6) or file:PATH. Repeatable or comma-separated.
+    #[arg(long = "shape", value_delimiter = ',', required = true)]
+    shapes: Vec<String>,
+    /// Flow directions in the template frame: axis letters (z, x, xz, -y) or a,b,c. A lone
+    /// sphere uses the first only.
+    #[arg(long = "orientation", value_delimiter = ' ', default_value = "z x xz")]
+    orientations: Vec<tandem::dragcfd::Orientation>,
+    /// Reynolds numbers on the volume-equivalent diameter (comma-separated).
+    #[arg(long = "re", value_delimiter = ',', required = true)]
+    reynolds: Vec<f64>,
+    /// The dataset CSV (appended; finished cases are skipped).
+    #[arg(long)]
+    dataset: PathBuf,
+    /// Case directories (default: <dataset stem>-cases beside the dataset).
+    #[arg(long)]
+    work: Option<PathBuf>,
+    /// Cases run at once (each serially).
+    #[arg(long, default_value_t = 2)]
+    jobs: usize,
+    /// Surface cells per sphere diameter (a power of two).
+    #[arg(long, default_value_t = tandem::dragcfd::CaseSettings::default().cells_per_diameter)]
+    cells_per_d: u32,
+    /// Prism layers on the spheres.
+    #[arg(long, default_value_t = tandem::dragcfd::CaseSettings::default().layers)]
+    layers: u32,
+    /// Domain width over the body's extent at Re >= 0.3.
+    #[arg(long, default_value_t = tandem::dragcfd::CaseSettings::default().domain_widths)]
+    domain: f64,
+    /// Domain width over the body's extent below Re 0.3.
+    #[arg(long, default_value_t = tandem::dragcfd::CaseSettings::default().domain_widths_low_re)]
+    domain_low_re: f64,
+    /// Stop when the window-averaged Cd and the current one differ by less than this fraction
+    /// of the standard-curve Cd at the case's Re.
+    #[arg(long, default_value_t = tandem::dragcfd::CaseSettings::default().cd_tolerance)]
+    cd_tolerance: f64,
+    /// Iteration limit per case.
+    #[arg(long, default_value_t = tandem::dragcfd::CaseSettings::default().max_iterations)]
+    max_iterations: u32,
+    /// Keep meshes and fields of finished cases.
+    #[arg(long)]
+    keep_fields: bool,
 }
 
 #[derive(clap::Args)]
@@ -247,6 +296,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Clump(args) => clump(args),
+        Command::DragCfd(args) => drag_cfd(args),
         Command::Verify { case, run_dir } => {
             let c = tandem::models::load_case(&case)?;
             warn_unfinished(&run_dir);
@@ -335,6 +385,46 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             finish(outcome, Some(&case))
         }
     }
+}
+
+fn drag_cfd(a: DragCfdArgs) -> anyhow::Result<()> {
+    use tandem::dragcfd::{batch, BatchOptions, CaseSettings, Plan, ShapeSpec};
+    let cwd = std::env::current_dir()?;
+    let shapes = a.shapes.iter().map(|w| ShapeSpec::parse(w, &cwd)).collect::<Result<Vec<_>, _>>()?;
+    for &re in &a.reynolds {
+        anyhow::ensure!(re.is_finite() && re > 0.0, "--re: every Reynolds number must be a finite number > 0, got {re}");
+    }
+    let settings = CaseSettings {
+        cells_per_diameter: a.cells_per_d,
+        layers: a.layers,
+        domain_widths: a.domain,
+        domain_widths_low_re: a.domain_low_re,
+        cd_tolerance: a.cd_tolerance,
+        max_iterations: a.max_iterations,
+        ..CaseSettings::default()
+    };
+    settings.check()?;
+    let plan = Plan { shapes, orientations: a.orientations, reynolds: a.reynolds, settings };
+    let work = a.work.unwrap_or_else(|| {
+        let stem = a.dataset.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "dataset".into());
+        a.dataset.with_file_name(format!("{stem}-cases"))
+    });
+    let opts = BatchOptions { dataset: a.dataset.clone(), work_dir: work, jobs: a.jobs, keep_fields: a.keep_fields };
+    let summary = batch::run(&plan, &opts, &|line| eprintln!("{line}"))?;
+    println!(
+        "{} cases: {} run, {} already done, {} failed, {:.0} s wall; dataset {}",
+        summary.planned,
+        summary.done.len(),
+        summary.skipped,
+        summary.failed.len(),
+        summary.seconds,
+        a.dataset.display()
+    );
+    for (name, e) in &summary.failed {
+        println!("FAILED {name}: {e}");
+    }
+    anyhow::ensure!(summary.failed.is_empty(), "{} case(s) failed (rerun the same command to retry only those)", summary.failed.len());
+    Ok(())
 }
 
 /// A run directory whose run.json says "running" although its coupler is gone is reported as
