@@ -26,13 +26,15 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The cases, shape by shape; a lone sphere gets the first orientation only (all are alike).
+    /// The cases, Reynolds number by Reynolds number in the order given (so a stopped
+    /// generation has covered every shape at the first Re values), then shape by shape; a lone
+    /// sphere gets the first orientation only (all are alike).
     pub fn cases(&self) -> Vec<CaseSpec> {
         let mut out = Vec::new();
-        for shape in &self.shapes {
-            let orientations = if shape.template.len() == 1 { &self.orientations[..1.min(self.orientations.len())] } else { &self.orientations[..] };
-            for o in orientations {
-                for &re in &self.reynolds {
+        for &re in &self.reynolds {
+            for shape in &self.shapes {
+                let orientations = if shape.template.len() == 1 { &self.orientations[..1.min(self.orientations.len())] } else { &self.orientations[..] };
+                for o in orientations {
                     out.push(CaseSpec { shape: shape.clone(), orientation: o.clone(), re, settings: self.settings.clone() });
                 }
             }

@@ -37,8 +37,9 @@ pub struct CaseSettings {
     /// Background (blockMesh) cells across the domain (at least; rounded up to an even number).
     pub background_cells: u32,
     /// Relative change of Cd (the window-averaged minus the current value, over the Cd of the
-    /// standard curve at the case's Re) below which the run stops: 1e-5 (Cd settles long before
-    /// the residuals, ../shared/facts/openfoam.md; the note shows what it costs in accuracy).
+    /// standard curve at the case's Re) below which the run stops: 1e-4 (Cd settles long before
+    /// the residuals, ../shared/facts/openfoam.md). Cd converges geometrically, so the error
+    /// left is ~2x this (docs/results/dragcfd.md).
     pub cd_tolerance: f64,
     /// The averaging window of that stop, iterations.
     pub cd_window: u32,
@@ -55,7 +56,7 @@ impl Default for CaseSettings {
             domain_widths: 32.0,
             domain_widths_low_re: 64.0,
             background_cells: 16,
-            cd_tolerance: 1e-5,
+            cd_tolerance: 1e-4,
             cd_window: 20,
             max_iterations: 3000,
             solver: FlowSolver::SteadyLaminar,
