@@ -9,6 +9,7 @@ pub mod clumps;
 pub mod forces;
 
 pub mod binaries;
+pub mod calibrate;
 pub mod case;
 pub mod cfdem;
 pub mod compare;

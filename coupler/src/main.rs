@@ -90,6 +90,41 @@ enum Command {
     /// Drag of fixed particles by CFD (blockMesh + snappyHexMesh + simpleFoam, forces function
     /// objects): one dataset row per shape, orientation and Re; resumes a partly done dataset.
     DragCfd(DragCfdArgs),
+    /// Fit the W coefficients of MultiSphereDrag to a drag-cfd dataset (particle swarm,
+    /// seeded): coefficient files for the full (24) and a reduced (8) W, and a report with
+    /// errors per shape and orientation, held-out shape and Re range, chain shape factors.
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(clap::Args)]
+struct CalibrateArgs {
+    /// The dataset CSV written by `tandem drag-cfd`.
+    #[arg(long)]
+    dataset: PathBuf,
+    /// Output directory (coefficient files, calibration.md, .csv, .svg).
+    #[arg(long)]
+    out: PathBuf,
+    /// Sphere curve W multiplies: Clift (the standard curve; default), Morrison, DallaValle.
+    #[arg(long, default_value = "Clift")]
+    sphere_curve: String,
+    /// Shape fitted without and tested on (generalisation).
+    #[arg(long)]
+    hold_out_shape: Option<String>,
+    /// Reynolds numbers >= this fitted without and tested on.
+    #[arg(long)]
+    hold_out_re: Option<f64>,
+    #[arg(long, default_value_t = tandem::calibrate::fit::FitOptions::default().seed)]
+    seed: u64,
+    #[arg(long, default_value_t = tandem::calibrate::fit::FitOptions::default().particles)]
+    particles: usize,
+    #[arg(long, default_value_t = tandem::calibrate::fit::FitOptions::default().iterations)]
+    iterations: u64,
+    /// Nelder-Mead iterations per polish round after each swarm (0: none).
+    #[arg(long, default_value_t = tandem::calibrate::fit::FitOptions::default().polish_iterations)]
+    polish: u64,
+    /// Independent swarms per fit (seeds seed, seed + 1, ...); the best is kept.
+    #[arg(long, default_value_t = tandem::calibrate::fit::FitOptions::default().starts)]
+    starts: u32,
 }
 
 #[derive(clap::Args)]
@@ -297,6 +332,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Clump(args) => clump(args),
         Command::DragCfd(args) => drag_cfd(args),
+        Command::Calibrate(args) => calibrate(args),
         Command::Verify { case, run_dir } => {
             let c = tandem::models::load_case(&case)?;
             warn_unfinished(&run_dir);
@@ -385,6 +421,24 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             finish(outcome, Some(&case))
         }
     }
+}
+
+fn calibrate(a: CalibrateArgs) -> anyhow::Result<()> {
+    use tandem::calibrate::{curve_by_word, fit::FitOptions, CalibrateOptions};
+    let curve = curve_by_word(&a.sphere_curve).ok_or_else(|| anyhow::anyhow!("--sphere-curve: expected Clift, Morrison or DallaValle, got '{}'", a.sphere_curve))?;
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let opt = CalibrateOptions {
+        dataset: a.dataset,
+        out_dir: a.out.clone(),
+        fit: FitOptions { curve, seed: a.seed, particles: a.particles, iterations: a.iterations, polish_iterations: a.polish, starts: a.starts, ..FitOptions::default() },
+        hold_out_shape: a.hold_out_shape,
+        hold_out_re: a.hold_out_re,
+        command,
+    };
+    let c = tandem::calibrate::calibrate(&opt, &|line| eprintln!("{line}"))?;
+    print!("{}", c.markdown);
+    println!("\nwritten: {}", a.out.display());
+    Ok(())
 }
 
 fn drag_cfd(a: DragCfdArgs) -> anyhow::Result<()> {

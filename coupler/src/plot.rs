@@ -87,3 +87,47 @@ pub fn trade_off(path: &Path, rows: &[crate::study::StudyRow]) -> Result<(), Str
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }
+
+/// One group of points on a parity plot.
+pub struct ParitySeries {
+    pub label: String,
+    /// (reference, predicted), both > 0.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Predicted against reference on log-log axes with the line y = x and a +-10 % band.
+pub fn parity(path: &Path, title: &str, x_desc: &str, y_desc: &str, series: &[ParitySeries]) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let all = series.iter().flat_map(|s| s.points.iter().flat_map(|p| [p.0, p.1])).filter(|v| v.is_finite() && *v > 0.0);
+    let (lo, hi) = all.fold((f64::INFINITY, 0.0f64), |(l, h), v| (l.min(v), h.max(v)));
+    if !(lo.is_finite() && hi > lo) {
+        return Err(err(&"no positive points to plot"));
+    }
+    let (lo, hi) = (lo / 1.3, hi * 1.3);
+    let root = SVGBackend::new(path, (900, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d((lo..hi).log_scale(), (lo..hi).log_scale())
+        .map_err(|e| err(&e))?;
+    chart.configure_mesh().x_desc(x_desc).y_desc(y_desc).draw().map_err(|e| err(&e))?;
+    chart.draw_series(LineSeries::new(vec![(lo, lo), (hi, hi)], BLACK)).map_err(|e| err(&e))?;
+    for f in [0.9, 1.1] {
+        chart.draw_series(LineSeries::new(vec![(lo, lo * f), (hi, hi * f)], BLACK.mix(0.3))).map_err(|e| err(&e))?;
+    }
+    let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+    for (k, s) in series.iter().enumerate() {
+        let c = colours[k % colours.len()];
+        chart
+            .draw_series(s.points.iter().filter(|p| p.0 > 0.0 && p.1 > 0.0).map(move |p| Circle::new(*p, 3, c.filled())))
+            .map_err(|e| err(&e))?
+            .label(s.label.clone())
+            .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).position(SeriesLabelPosition::UpperLeft).draw().map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}

@@ -42,7 +42,7 @@ use std::path::{Path, PathBuf};
 
 use crate::drag::{DragError, LawParams, ModelType, ParamReader};
 
-pub use coefficients::ShadingCoefficients;
+pub use coefficients::{ShadingCoefficients, LETTERS as COEFFICIENT_LETTERS};
 pub use ganser::GanserClump;
 pub use haider_levenspiel::HaiderLevenspielClump;
 pub use hoelzer_sommerfeld::HoelzerSommerfeld;

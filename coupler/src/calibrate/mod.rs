@@ -1,0 +1,210 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//! Calibration of the multi-sphere drag model's shading factor W (`tandem calibrate`) on a
+//! dataset of fixed-particle CFD drag ([`crate::dragcfd`]), the way the seed did it: particle
+//! swarm optimisation of the coefficients against clump drag.
+//!
+//! - [`sample`]: a dataset row as the laws see it (exact shading geometry per orientation);
+//! - [`model`]: which coefficients are free (`full`: 24, `reduced8`: 8) and their bounds;
+//! - [`fit`]: the seeded swarm (argmin) and a Nelder-Mead polish;
+//! - [`report`]: error tables, Stokes shape factors of chains, the coefficient file.
+//!
+//! [`calibrate`] runs a whole calibration: both reductions on every sample, then again without
+//! one shape and without one Re range (generalisation), and compares with W = 1,
+//! Hoelzer-Sommerfeld and Ganser.
+
+pub mod fit;
+pub mod model;
+pub mod report;
+pub mod sample;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::clumps::drag::{by_name, ClumpDrag, ShadingCoefficients, ShadingFactor, SphereCurve};
+use crate::drag::{LawParams, ModelType};
+use crate::dragcfd::dataset;
+use fit::{fit, law, relative_errors, FitOptions, FitResult};
+use model::Reduction;
+use report::{chain_shape_factor, coefficient_file, ErrorStats, ErrorTable, CHAIN_SHAPE_FACTORS};
+use sample::Sample;
+
+#[derive(Debug, Clone)]
+pub struct CalibrateOptions {
+    pub dataset: PathBuf,
+    /// Where the coefficient files, report and plot go.
+    pub out_dir: PathBuf,
+    pub fit: FitOptions,
+    /// Shape fitted without, then tested on.
+    pub hold_out_shape: Option<String>,
+    /// Reynolds numbers at or above this fitted without, then tested on.
+    pub hold_out_re: Option<f64>,
+    /// The command line that ran the calibration, for the files' provenance.
+    pub command: String,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrateError {
+    #[error(transparent)]
+    Dataset(#[from] dataset::DatasetError),
+    #[error(transparent)]
+    Sample(#[from] sample::SampleError),
+    #[error(transparent)]
+    Fit(#[from] fit::FitError),
+    #[error("{0}")]
+    Law(String),
+    #[error("{}: {source}", path.display())]
+    Write { path: PathBuf, source: std::io::Error },
+    #[error("{0}")]
+    Input(String),
+}
+
+/// One fitted set and what it gives.
+#[derive(Debug, Clone)]
+pub struct Fitted {
+    pub reduction: Reduction,
+    pub result: FitResult,
+    pub set: ShadingCoefficients,
+    pub file: PathBuf,
+}
+
+#[derive(Debug)]
+pub struct Calibration {
+    pub fitted: Vec<Fitted>,
+    /// The report (markdown), also written to `out_dir/calibration.md`.
+    pub markdown: String,
+}
+
+fn clump_law(word: &str, params: &[(&str, &str)]) -> Result<ClumpDrag, CalibrateError> {
+    let p: LawParams = params.iter().map(|(k, v)| (k.to_string(), crate::drag::ParamValue::Text(v.to_string()))).collect();
+    by_name(word, ModelType::A, &p, Path::new(".")).map_err(|e| CalibrateError::Law(e.to_string()))
+}
+
+fn write(path: &Path, text: &str) -> Result<(), CalibrateError> {
+    std::fs::write(path, text).map_err(|source| CalibrateError::Write { path: path.into(), source })
+}
+
+/// Runs a calibration (see the module doc) and writes `out_dir/multisphere-<reduction>.toml`,
+/// `calibration.md`, `calibration.csv` (per sample) and `calibration.svg`.
+pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibration, CalibrateError> {
+    let rows = dataset::read(&opt.dataset)?;
+    let base = opt.dataset.parent().unwrap_or(Path::new("."));
+    let unsettled = rows.iter().filter(|r| !r.converged).count();
+    let samples = Sample::from_rows(&rows, base)?;
+    if samples.is_empty() {
+        return Err(CalibrateError::Input(format!("{}: no rows", opt.dataset.display())));
+    }
+    std::fs::create_dir_all(&opt.out_dir).map_err(|source| CalibrateError::Write { path: opt.out_dir.clone(), source })?;
+    let curve = opt.fit.curve;
+    let mut md = String::new();
+    let _ = writeln!(md, "# Calibration of the multi-sphere shading factor W\n\nDataset: `{}` ({} rows, {} not settled to the Cd tolerance).  \nCommand: `{}`  \nSphere curve: {} (use the files with `sphere_curve = \"{}\"`). {} swarms (seeds {} + k) of {} particles x {} iterations, each polished by Nelder-Mead, {} rounds x {} iterations; the best kept.\n", opt.dataset.display(), rows.len(), unsettled, opt.command, curve.word(), curve.word(), opt.fit.starts, opt.fit.seed, opt.fit.particles, opt.fit.iterations, opt.fit.polish_rounds, opt.fit.polish_iterations);
+
+    // Fits on all samples.
+    let mut fitted = Vec::new();
+    for reduction in [Reduction::Full, Reduction::Reduced8] {
+        let o = FitOptions { reduction, ..opt.fit.clone() };
+        let r = fit(&samples, &o)?;
+        let file = opt.out_dir.join(format!("multisphere-{}.toml", reduction.word()));
+        let provenance = format!(
+            "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 simpleFoam, {}); RMS relative error {:.2} %. Command: {}",
+            reduction.word(),
+            reduction.len(),
+            o.seed,
+            curve.word(),
+            samples.len(),
+            opt.dataset.display(),
+            100.0 * r.rms,
+            opt.command
+        );
+        let set = reduction.coefficients(&r.params, &provenance, &file.display().to_string());
+        write(&file, &coefficient_file(&set, &provenance))?;
+        log(&format!("{}: RMS {:.2} % after {} evaluations in {:.1} s ({:.0} evaluations/s)", reduction.word(), 100.0 * r.rms, r.evaluations, r.seconds, r.evaluations as f64 / r.seconds.max(1e-9)));
+        fitted.push(Fitted { reduction, result: r, set, file });
+    }
+    let _ = writeln!(md, "## Fits\n\n| W | free coefficients | RMS error | evaluations | seconds | evaluations/s | file |\n|---|---|---|---|---|---|---|");
+    for f in &fitted {
+        let _ = writeln!(md, "| {} | {} | {:.2} % | {} | {:.1} | {:.0} | `{}` |", f.reduction.word(), f.reduction.len(), 100.0 * f.result.rms, f.result.evaluations, f.result.seconds, f.result.evaluations as f64 / f.result.seconds.max(1e-9), f.file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
+    }
+
+    // Every law on every sample.
+    let full = law(fitted[0].set.clone(), curve);
+    let reduced = law(fitted[1].set.clone(), curve);
+    let unity = law(ShadingCoefficients::unity(), curve);
+    let hs = clump_law("HoelzerSommerfeldDrag", &[])?;
+    let ganser = clump_law("GanserClumpDrag", &[])?;
+    let laws: Vec<(String, &ClumpDrag)> = vec![("W full".into(), &full), ("W reduced8".into(), &reduced), (format!("W = 1 ({})", curve.word()), &unity), ("Hoelzer-Sommerfeld".into(), &hs), ("Ganser".into(), &ganser)];
+    let table = ErrorTable::new(&samples, &laws);
+    let _ = writeln!(md, "\n## Error per shape and orientation\n\nRelative error of the clump Cd against CFD, RMS (max) over the Reynolds numbers, in %.\n\n{}", table.markdown());
+
+    // Lone sphere: W at the dataset's Re.
+    let mut res: Vec<f64> = samples.iter().map(|s| s.re).collect();
+    res.sort_by(f64::total_cmp);
+    res.dedup();
+    let _ = writeln!(md, "\n## W of a lone sphere (a_sh = a_bs = s = 0, a_f = 1)\n\n| Re | {} |\n|---|{}", fitted.iter().map(|f| f.reduction.word()).collect::<Vec<_>>().join(" | "), "---|".repeat(fitted.len()));
+    for re in &res {
+        let ws: Vec<String> = fitted.iter().map(|f| format!("{:.4}", ShadingFactor::new(f.set.clone()).eval(*re, 0.0, 0.0, 1.0, 0.0))).collect();
+        let _ = writeln!(md, "| {re} | {} |", ws.join(" | "));
+    }
+
+    // Generalisation: hold out a shape, then a Re range.
+    let _ = writeln!(md, "\n## Generalisation\n\nFitted without the held-out samples, evaluated on them (and on the rest, for comparison).\n\n| held out | W | n fit | RMS fit | n held out | RMS held out (max) | W = 1 on held out | Hoelzer-Sommerfeld on held out |\n|---|---|---|---|---|---|---|---|");
+    let mut holds: Vec<(String, Box<dyn Fn(&Sample) -> bool>)> = Vec::new();
+    if let Some(shape) = &opt.hold_out_shape {
+        if !samples.iter().any(|s| &s.shape == shape) {
+            return Err(CalibrateError::Input(format!("--hold-out-shape {shape}: no such shape in the dataset")));
+        }
+        let s = shape.clone();
+        holds.push((format!("shape {shape}"), Box::new(move |x: &Sample| x.shape == s)));
+    }
+    if let Some(re) = opt.hold_out_re {
+        holds.push((format!("Re >= {re}"), Box::new(move |x: &Sample| x.re >= re)));
+    }
+    for (name, held) in &holds {
+        let (out, keep): (Vec<Sample>, Vec<Sample>) = samples.iter().cloned().partition(|s| held(s));
+        if out.is_empty() || keep.is_empty() {
+            return Err(CalibrateError::Input(format!("holding out {name} leaves {} to fit and {} to test", keep.len(), out.len())));
+        }
+        for reduction in [Reduction::Full, Reduction::Reduced8] {
+            let r = fit(&keep, &FitOptions { reduction, ..opt.fit.clone() })?;
+            let l = law(reduction.coefficients(&r.params, "held-out fit", "held-out fit"), curve);
+            let e = ErrorStats::of(&relative_errors(&l, &out));
+            let e1 = ErrorStats::of(&relative_errors(&unity, &out));
+            let eh = ErrorStats::of(&relative_errors(&hs, &out));
+            let _ = writeln!(md, "| {name} | {} | {} | {:.1} % | {} | {:.1} % ({:.1} %) | {:.1} % | {:.1} % |", reduction.word(), keep.len(), 100.0 * r.rms, out.len(), 100.0 * e.rms, 100.0 * e.max, 100.0 * e1.rms, 100.0 * eh.rms);
+            log(&format!("held out {name}, {}: RMS {:.1} % on the held-out samples", reduction.word(), 100.0 * e.rms));
+        }
+    }
+
+    // Stokes shape factors of chains: published values the fit never sees.
+    let _ = writeln!(md, "\n## Stokes dynamic shape factors of chains (random orientation, Re = 0.01)\n\nPublished values (../shared/facts/physics.md) against each law; the fit never sees them.\n\n| spheres | published | {} |\n|---|---|{}", laws.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(" | "), "---|".repeat(laws.len()));
+    for (n, published) in CHAIN_SHAPE_FACTORS {
+        let k: Vec<String> = laws.iter().map(|(_, l)| chain_shape_factor(l, n, 0.01).map(|v| format!("{v:.3}")).unwrap_or_else(|e| e)).collect();
+        let _ = writeln!(md, "| {n} | {published} | {} |", k.join(" | "));
+    }
+
+    // Per-sample predictions and the parity plot.
+    let mut csv = String::from("shape,orientation,re,cd_cfd,cd_w_full,cd_w_reduced8,cd_w_unity,cd_hoelzer_sommerfeld,cd_ganser\n");
+    let mut buf = Vec::new();
+    let mut series: Vec<crate::plot::ParitySeries> = laws.iter().map(|(n, _)| crate::plot::ParitySeries { label: n.clone(), points: Vec::new() }).collect();
+    for s in &samples {
+        let cds: Vec<f64> = laws.iter().map(|(_, l)| s.cd_of(l, &mut buf)).collect();
+        let _ = writeln!(csv, "{},{},{},{},{}", s.shape, s.orientation, s.re, s.cd_ref, cds.iter().map(|c| format!("{c:.6e}")).collect::<Vec<_>>().join(","));
+        for (k, c) in cds.iter().enumerate() {
+            series[k].points.push((s.cd_ref, *c));
+        }
+    }
+    write(&opt.out_dir.join("calibration.csv"), &csv)?;
+    let svg = opt.out_dir.join("calibration.svg");
+    let picked: Vec<crate::plot::ParitySeries> = series.into_iter().enumerate().filter(|(k, _)| [0, 2, 3].contains(k)).map(|(_, s)| s).collect();
+    crate::plot::parity(&svg, "clump Cd: model against fixed-particle CFD (band: +-10 %)", "Cd from CFD", "Cd of the model", &picked).map_err(CalibrateError::Law)?;
+    let _ = writeln!(md, "\nPer-sample values: `calibration.csv`; plot: `calibration.svg`.");
+    write(&opt.out_dir.join("calibration.md"), &md)?;
+    Ok(Calibration { fitted, markdown: md })
+}
+
+/// The sphere curve words, for the command line.
+pub fn curve_by_word(word: &str) -> Option<SphereCurve> {
+    SphereCurve::CHOICES.iter().find(|(w, _)| *w == word).map(|(_, c)| *c)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//! Which of W's 24 coefficients a fit varies, within which bounds, and how the free parameters
+//! fill the coefficient set ([`ShadingCoefficients`], the format a case file reads).
+//!
+//!   W = (A - B a_sh^C) + Re^D (E - F a_sh^G)(H a_bs^I)
+//!     + Re^J (K - L a_sh^M) s^N (O - P a_bs^Q) + Re^R (S - T a_sh^U)(V - X a_f^Y)
+//!
+//! - `full`: all 24 free (the seed's model). Products such as (E - F a_sh^G) H are
+//!   over-parametrised (H scales E and F); the fit does not care, the file stays the seed's form.
+//! - `reduced8`: 8 free: W = 1 - B a_sh^C + Re^D (E - F a_sh^C) a_bs^I + Re^D K s^N
+//!   (A = H = O = 1, G = C and J = D shared, L = P = 0, the a_f term off). A lone sphere
+//!   (a_sh = a_bs = s = 0) has W = 1 exactly, by construction rather than by fit.
+//!
+//! Bounds keep every set inside the ranges the coefficient file accepts (exponents of the
+//! shape bases > 0, of Re >= 0) and Re^exponent moderate over Re <= 1e3: Re exponents <= 1.
+//!
+//! The factors of the Re terms (E, F; K, L; S, T) are fitted as their term's size at
+//! [`RE_REF`]: the parameter e stands for E = e RE_REF^-D. The file holds E itself. Why: with
+//! E free in a fixed box, Re^D E at Re = 300 is 300 times its value at Re = 1, so most of the
+//! box is absurd at one end of the data; at a middle Re the box means "W changes by at most
+//! +-3" everywhere in it.
+
+use crate::clumps::drag::ShadingCoefficients;
+
+/// The Reynolds number at which the Re terms' factors are parametrised (the middle, in log,
+/// of the shipped data's 0.1 .. 300).
+pub const RE_REF: f64 = 10.0;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reduction {
+    Full,
+    Reduced8,
+}
+
+impl Reduction {
+    pub const CHOICES: &'static [(&'static str, Reduction)] = &[("full", Reduction::Full), ("reduced8", Reduction::Reduced8)];
+
+    pub fn word(self) -> &'static str {
+        match self {
+            Reduction::Full => "full",
+            Reduction::Reduced8 => "reduced8",
+        }
+    }
+
+    /// The free letters, in parameter order.
+    pub fn letters(self) -> &'static [char] {
+        match self {
+            Reduction::Full => &crate::clumps::drag::COEFFICIENT_LETTERS,
+            Reduction::Reduced8 => &['B', 'C', 'D', 'E', 'F', 'I', 'K', 'N'],
+        }
+    }
+
+    pub fn len(self) -> usize {
+        self.letters().len()
+    }
+
+    /// (lower, upper) of each free parameter.
+    pub fn bounds(self) -> (Vec<f64>, Vec<f64>) {
+        self.letters().iter().map(|&l| bound(l)).unzip()
+    }
+
+    /// A start inside the bounds that gives W = 1 everywhere (the unity set): where the swarm's
+    /// best is compared from, and a valid set to polish from.
+    pub fn neutral(self) -> Vec<f64> {
+        self.letters()
+            .iter()
+            .map(|&l| match l {
+                'A' => 1.0,
+                'C' | 'G' | 'I' | 'M' | 'N' | 'Q' | 'U' | 'Y' => 1.0,
+                'D' | 'J' | 'R' => 0.5,
+                _ => 0.0,
+            })
+            .collect()
+    }
+
+    /// The coefficient set of parameters `x` (clamped into the bounds first).
+    pub fn coefficients(self, x: &[f64], provenance: &str, source: &str) -> ShadingCoefficients {
+        let (lo, hi) = self.bounds();
+        let v = |i: usize| x[i].clamp(lo[i], hi[i]);
+        let at_ref = |exponent: f64| RE_REF.powf(-exponent);
+        let pairs: Vec<(char, f64)> = match self {
+            Reduction::Full => {
+                let raw: Vec<(char, f64)> = self.letters().iter().enumerate().map(|(i, &l)| (l, v(i))).collect();
+                let get = |l: char| raw.iter().find(|(k, _)| *k == l).map_or(0.0, |p| p.1);
+                let (d, j, r) = (get('D'), get('J'), get('R'));
+                raw.iter()
+                    .map(|&(l, x)| match l {
+                        'E' | 'F' => (l, x * at_ref(d)),
+                        'K' | 'L' => (l, x * at_ref(j)),
+                        'S' | 'T' => (l, x * at_ref(r)),
+                        _ => (l, x),
+                    })
+                    .collect()
+            }
+            Reduction::Reduced8 => {
+                let [b, c, d, e, f, i, k, n] = [0, 1, 2, 3, 4, 5, 6, 7].map(v);
+                let s = at_ref(d);
+                vec![('A', 1.0), ('B', b), ('C', c), ('D', d), ('E', e * s), ('F', f * s), ('G', c), ('H', 1.0), ('I', i), ('J', d), ('K', k * s), ('L', 0.0), ('M', 1.0), ('N', n), ('O', 1.0), ('P', 0.0), ('Q', 1.0)]
+            }
+        };
+        ShadingCoefficients::from_pairs(&pairs, provenance, source).unwrap_or_else(|_| ShadingCoefficients::unity())
+    }
+}
+
+/// Bounds of one letter. Shape exponents from 0.05 (0 is refused: 0^0 would be 1 for a leading
+/// sphere) to 6; Re exponents 0..1; factors -3..3 (W of order 1; a_sh, a_bs, a_f, s^N of order 1
+/// or less, s up to ~4 for the seed shapes).
+fn bound(l: char) -> (f64, f64) {
+    match l {
+        'C' | 'G' | 'I' | 'M' | 'N' | 'Q' | 'U' | 'Y' => (0.05, 6.0),
+        'D' | 'J' | 'R' => (0.0, 1.0),
+        'A' => (0.0, 2.0),
+        _ => (-3.0, 3.0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::clumps::drag::ShadingFactor;
+
+    #[test]
+    fn neutral_sets_are_unity_and_in_range() {
+        for r in [Reduction::Full, Reduction::Reduced8] {
+            let set = r.coefficients(&r.neutral(), "test", "test");
+            let w = ShadingFactor::new(set);
+            for (re, a_sh, a_bs, a_f, s) in [(0.1, 0.0, 0.0, 1.0, 0.0), (100.0, 1.0, 0.3, 0.8, 2.0)] {
+                assert!((w.eval(re, a_sh, a_bs, a_f, s) - 1.0).abs() < 1e-15, "{r:?}");
+            }
+            let (lo, hi) = r.bounds();
+            assert!(r.neutral().iter().zip(lo.iter().zip(&hi)).all(|(x, (l, h))| l <= x && x <= h));
+        }
+    }
+
+    #[test]
+    fn reduced8_is_one_for_a_lone_sphere_and_follows_its_formula() {
+        let x = [0.5, 2.0, 0.3, -0.2, 0.4, 1.5, 0.1, 0.7];
+        let w = ShadingFactor::new(Reduction::Reduced8.coefficients(&x, "test", "test"));
+        for re in [0.1, 10.0, 300.0] {
+            assert_eq!(w.eval(re, 0.0, 0.0, 1.0, 0.0), 1.0);
+        }
+        let (re, a_sh, a_bs, s): (f64, f64, f64, f64) = (20.0, 0.6, 0.4, 1.0);
+        let r = (re / RE_REF).powf(0.3);
+        let expect = 1.0 - 0.5 * a_sh.powf(2.0) + r * (-0.2 - 0.4 * a_sh.powf(2.0)) * a_bs.powf(1.5) + r * 0.1 * s.powf(0.7);
+        assert!((w.eval(re, a_sh, a_bs, 1.0, s) - expect).abs() < 1e-14);
+    }
+}
