@@ -16,9 +16,6 @@ fn run(case: &std::path::Path, test: &str) -> (std::path::PathBuf, String) {
     (out, t)
 }
 
-fn report(out: &std::path::Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap()
-}
 
 #[test]
 fn a_cylinder_settles_broadside_at_its_hoelzer_sommerfeld_terminal_velocity() {
@@ -82,4 +79,23 @@ fn clump_case_errors_come_before_anything_starts() {
     let o = tandem(&["check", case.to_str().unwrap()]);
     let t = text(&o);
     assert!(!o.status.success() && t.contains("clumps.templates[0].file") && t.contains("2 pieces"), "{t}");
+}
+
+#[test]
+fn clumps_settle_alike_in_model_a_with_explicit_coupling_and_big_particle_void_fraction() {
+    // Model A: the particles feel -Vp grad p and Vp div tau (each sphere its share of the union
+    // volume), the fluid -eps grad p; the drag reaches the fluid as an explicit source.
+    let case = tutorial_copy(
+        "clump-a-explicit",
+        "clumpSettling",
+        "cylinder.toml",
+        &[
+            ("model_type = \"B\"", "model_type = \"A\""),
+            ("momentum = \"implicit\"", "momentum = \"explicit\""),
+            ("model = \"divided\"", "model = \"bigParticle\""),
+            ("[[forces]]\nmodel = \"Archimedes\"", "[[forces]]\nmodel = \"Archimedes\"\n\n[[forces]]\nmodel = \"gradPForce\"\n\n[[forces]]\nmodel = \"viscForce\""),
+        ],
+    );
+    let (_, t) = run(&case, "clump-a-explicit-run");
+    assert!(t.contains("clump settling check (HoelzerSommerfeldDrag") && t.contains("overall: PASS"), "{t}");
 }
