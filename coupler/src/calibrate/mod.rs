@@ -4,7 +4,7 @@
 //! swarm optimisation of the coefficients against clump drag.
 //!
 //! - [`sample`]: a dataset row as the laws see it (exact shading geometry per orientation);
-//! - [`model`]: which coefficients are free (`full`: 24, `reduced8`: 8) and their bounds;
+//! - [`model`]: which coefficients are free (`full`: 22 of the 24, `reduced8`: 8) and their bounds;
 //! - [`fit`]: the seeded swarm (argmin) and a Nelder-Mead polish;
 //! - [`report`]: error tables, Stokes shape factors of chains, the coefficient file.
 //!

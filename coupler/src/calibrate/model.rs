@@ -5,11 +5,16 @@
 //!   W = (A - B a_sh^C) + Re^D (E - F a_sh^G)(H a_bs^I)
 //!     + Re^J (K - L a_sh^M) s^N (O - P a_bs^Q) + Re^R (S - T a_sh^U)(V - X a_f^Y)
 //!
-//! - `full`: all 24 free (the seed's model). Products such as (E - F a_sh^G) H are
-//!   over-parametrised (H scales E and F); the fit does not care, the file stays the seed's form.
-//! - `reduced8`: 8 free: W = 1 - B a_sh^C + Re^D (E - F a_sh^C) a_bs^I + Re^D K s^N
-//!   (A = H = O = 1, G = C and J = D shared, L = P = 0, the a_f term off). A lone sphere
-//!   (a_sh = a_bs = s = 0) has W = 1 exactly, by construction rather than by fit.
+//! - `full`: 22 free, all but A = 1 and V = X, so that a lone sphere (a_sh = a_bs = s = 0,
+//!   a_f = 1) has W = 1 exactly, as the W model means (seen with all 24 free: the fit traded the
+//!   3 sphere rows for the rest, W = 0.70 for a lone sphere at Re 1). Products such as
+//!   (E - F a_sh^G) H are over-parametrised (H scales E and F); the fit does not care, the file
+//!   stays the seed's form.
+//! - `reduced8`: 8 free: W = 1 - B a_sh^C + Re^D (E - F a_sh^C) a_bs^I + Re^D S (1 - a_f^Y)
+//!   (A = H = V = X = 1, G = C and R = D shared, T = 0, the s term off). The shading terms of the
+//!   seed plus the free-surface term, which alone sees spheres side by side (no shading there:
+//!   a_sh = a_bs = s = 0, yet W = 1 is 40-160 % off for such rows of touching spheres). A lone
+//!   sphere has W = 1 exactly, by construction rather than by fit.
 //!
 //! Bounds keep every set inside the ranges the coefficient file accepts (exponents of the
 //! shape bases > 0, of Re >= 0) and Re^exponent moderate over Re <= 1e3: Re exponents <= 1.
@@ -25,6 +30,9 @@ use crate::clumps::drag::ShadingCoefficients;
 /// The Reynolds number at which the Re terms' factors are parametrised (the middle, in log,
 /// of the shipped data's 0.1 .. 300).
 pub const RE_REF: f64 = 10.0;
+
+/// The free letters of `full`: every letter but A and V (fixed by a lone sphere's W = 1).
+const FULL: [char; 22] = ['B', 'C', 'D', 'E', 'F', 'G', 'H', 'I', 'J', 'K', 'L', 'M', 'N', 'O', 'P', 'Q', 'R', 'S', 'T', 'U', 'X', 'Y'];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reduction {
@@ -45,8 +53,8 @@ impl Reduction {
     /// The free letters, in parameter order.
     pub fn letters(self) -> &'static [char] {
         match self {
-            Reduction::Full => &crate::clumps::drag::COEFFICIENT_LETTERS,
-            Reduction::Reduced8 => &['B', 'C', 'D', 'E', 'F', 'I', 'K', 'N'],
+            Reduction::Full => &FULL,
+            Reduction::Reduced8 => &['B', 'C', 'D', 'E', 'F', 'I', 'S', 'Y'],
         }
     }
 
@@ -83,19 +91,23 @@ impl Reduction {
                 let raw: Vec<(char, f64)> = self.letters().iter().enumerate().map(|(i, &l)| (l, v(i))).collect();
                 let get = |l: char| raw.iter().find(|(k, _)| *k == l).map_or(0.0, |p| p.1);
                 let (d, j, r) = (get('D'), get('J'), get('R'));
-                raw.iter()
+                let mut out: Vec<(char, f64)> = raw
+                    .iter()
                     .map(|&(l, x)| match l {
                         'E' | 'F' => (l, x * at_ref(d)),
                         'K' | 'L' => (l, x * at_ref(j)),
                         'S' | 'T' => (l, x * at_ref(r)),
                         _ => (l, x),
                     })
-                    .collect()
+                    .collect();
+                out.push(('A', 1.0));
+                out.push(('V', get('X')));
+                out
             }
             Reduction::Reduced8 => {
-                let [b, c, d, e, f, i, k, n] = [0, 1, 2, 3, 4, 5, 6, 7].map(v);
+                let [b, c, d, e, f, i, s_f, y] = [0, 1, 2, 3, 4, 5, 6, 7].map(v);
                 let s = at_ref(d);
-                vec![('A', 1.0), ('B', b), ('C', c), ('D', d), ('E', e * s), ('F', f * s), ('G', c), ('H', 1.0), ('I', i), ('J', d), ('K', k * s), ('L', 0.0), ('M', 1.0), ('N', n), ('O', 1.0), ('P', 0.0), ('Q', 1.0)]
+                vec![('A', 1.0), ('B', b), ('C', c), ('D', d), ('E', e * s), ('F', f * s), ('G', c), ('H', 1.0), ('I', i), ('J', d), ('K', 0.0), ('L', 0.0), ('M', 1.0), ('N', 1.0), ('O', 1.0), ('P', 0.0), ('Q', 1.0), ('R', d), ('S', s_f * s), ('T', 0.0), ('U', 1.0), ('V', 1.0), ('X', 1.0), ('Y', y)]
             }
         };
         ShadingCoefficients::from_pairs(&pairs, provenance, source).unwrap_or_else(|_| ShadingCoefficients::unity())
@@ -139,9 +151,21 @@ mod tests {
         for re in [0.1, 10.0, 300.0] {
             assert_eq!(w.eval(re, 0.0, 0.0, 1.0, 0.0), 1.0);
         }
-        let (re, a_sh, a_bs, s): (f64, f64, f64, f64) = (20.0, 0.6, 0.4, 1.0);
+        let (re, a_sh, a_bs, a_f, s): (f64, f64, f64, f64, f64) = (20.0, 0.6, 0.4, 0.7, 1.0);
         let r = (re / RE_REF).powf(0.3);
-        let expect = 1.0 - 0.5 * a_sh.powf(2.0) + r * (-0.2 - 0.4 * a_sh.powf(2.0)) * a_bs.powf(1.5) + r * 0.1 * s.powf(0.7);
-        assert!((w.eval(re, a_sh, a_bs, 1.0, s) - expect).abs() < 1e-14);
+        let expect = 1.0 - 0.5 * a_sh.powf(2.0) + r * (-0.2 - 0.4 * a_sh.powf(2.0)) * a_bs.powf(1.5) + r * 0.1 * (1.0 - a_f.powf(0.7));
+        assert!((w.eval(re, a_sh, a_bs, a_f, s) - expect).abs() < 1e-14);
+    }
+
+    #[test]
+    fn full_is_one_for_a_lone_sphere_whatever_its_parameters() {
+        let (lo, hi) = Reduction::Full.bounds();
+        for t in [0.1, 0.5, 0.9] {
+            let x: Vec<f64> = lo.iter().zip(&hi).enumerate().map(|(i, (l, h))| l + (h - l) * ((t + 0.13 * i as f64) % 1.0)).collect();
+            let w = ShadingFactor::new(Reduction::Full.coefficients(&x, "test", "test"));
+            for re in [0.1, 10.0, 300.0] {
+                assert!((w.eval(re, 0.0, 0.0, 1.0, 0.0) - 1.0).abs() < 1e-12, "t {t} Re {re}");
+            }
+        }
     }
 }
