@@ -91,7 +91,7 @@ enum Command {
     /// objects): one dataset row per shape, orientation and Re; resumes a partly done dataset.
     DragCfd(DragCfdArgs),
     /// Fit the W coefficients of MultiSphereDrag to a drag-cfd dataset (particle swarm,
-    /// seeded): coefficient files for the full (22 of 24 free, a lone sphere W = 1) and a reduced (8) W, and a report with
+    /// seeded): coefficient files for the full W (22 of 24 free, a lone sphere W = 1), the seed's 24 and a reduced (8) W, and a report with
     /// errors per shape and orientation, held-out shape and Re range, chain shape factors.
     Calibrate(CalibrateArgs),
 }

@@ -4,7 +4,7 @@
 //! swarm optimisation of the coefficients against clump drag.
 //!
 //! - [`sample`]: a dataset row as the laws see it (exact shading geometry per orientation);
-//! - [`model`]: which coefficients are free (`full`: 22 of the 24, `reduced8`: 8) and their bounds;
+//! - [`model`]: which coefficients are free (`full`: 22 of the 24, `full24`, `reduced8`: 8) and their bounds;
 //! - [`fit`]: the seeded swarm (argmin) and a Nelder-Mead polish;
 //! - [`report`]: error tables, Stokes shape factors of chains, the coefficient file.
 //!
@@ -100,7 +100,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
 
     // Fits on all samples.
     let mut fitted = Vec::new();
-    for reduction in [Reduction::Full, Reduction::Reduced8] {
+    for reduction in Reduction::ALL {
         let o = FitOptions { reduction, ..opt.fit.clone() };
         let r = fit(&samples, &o)?;
         let file = opt.out_dir.join(format!("multisphere-{}.toml", reduction.word()));
@@ -126,12 +126,12 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     }
 
     // Every law on every sample.
-    let full = law(fitted[0].set.clone(), curve);
-    let reduced = law(fitted[1].set.clone(), curve);
+    let fitted_laws: Vec<(String, ClumpDrag)> = fitted.iter().map(|f| (format!("W {}", f.reduction.word()), law(f.set.clone(), curve))).collect();
     let unity = law(ShadingCoefficients::unity(), curve);
     let hs = clump_law("HoelzerSommerfeldDrag", &[])?;
     let ganser = clump_law("GanserClumpDrag", &[])?;
-    let laws: Vec<(String, &ClumpDrag)> = vec![("W full".into(), &full), ("W reduced8".into(), &reduced), (format!("W = 1 ({})", curve.word()), &unity), ("Hoelzer-Sommerfeld".into(), &hs), ("Ganser".into(), &ganser)];
+    let mut laws: Vec<(String, &ClumpDrag)> = fitted_laws.iter().map(|(n, l)| (n.clone(), l)).collect();
+    laws.extend([(format!("W = 1 ({})", curve.word()), &unity), ("Hoelzer-Sommerfeld".into(), &hs), ("Ganser".into(), &ganser)]);
     let table = ErrorTable::new(&samples, &laws);
     let _ = writeln!(md, "\n## Error per shape and orientation\n\nRelative error of the clump Cd against CFD, RMS (max) over the Reynolds numbers, in %.\n\n{}", table.markdown());
 
@@ -163,7 +163,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
         if out.is_empty() || keep.is_empty() {
             return Err(CalibrateError::Input(format!("holding out {name} leaves {} to fit and {} to test", keep.len(), out.len())));
         }
-        for reduction in [Reduction::Full, Reduction::Reduced8] {
+        for reduction in Reduction::ALL {
             let r = fit(&keep, &FitOptions { reduction, ..opt.fit.clone() })?;
             let l = law(reduction.coefficients(&r.params, "held-out fit", "held-out fit"), curve);
             let e = ErrorStats::of(&relative_errors(&l, &out));
@@ -182,7 +182,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     }
 
     // Per-sample predictions and the parity plot.
-    let mut csv = String::from("shape,orientation,re,cd_cfd,cd_w_full,cd_w_reduced8,cd_w_unity,cd_hoelzer_sommerfeld,cd_ganser\n");
+    let mut csv = format!("shape,orientation,re,cd_cfd,{},cd_w_unity,cd_hoelzer_sommerfeld,cd_ganser\n", fitted.iter().map(|f| format!("cd_w_{}", f.reduction.word())).collect::<Vec<_>>().join(","));
     let mut buf = Vec::new();
     let mut series: Vec<crate::plot::ParitySeries> = laws.iter().map(|(n, _)| crate::plot::ParitySeries { label: n.clone(), points: Vec::new() }).collect();
     for s in &samples {
@@ -194,7 +194,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     }
     write(&opt.out_dir.join("calibration.csv"), &csv)?;
     let svg = opt.out_dir.join("calibration.svg");
-    let picked: Vec<crate::plot::ParitySeries> = series.into_iter().enumerate().filter(|(k, _)| [0, 2, 3].contains(k)).map(|(_, s)| s).collect();
+    let picked: Vec<crate::plot::ParitySeries> = series.into_iter().enumerate().filter(|(k, _)| [0, 1, fitted.len(), fitted.len() + 1].contains(k)).map(|(_, s)| s).collect();
     crate::plot::parity(&svg, "clump Cd: model against fixed-particle CFD (band: +-10 %)", "Cd from CFD", "Cd of the model", &picked).map_err(CalibrateError::Law)?;
     let _ = writeln!(md, "\nPer-sample values: `calibration.csv`; plot: `calibration.svg`.");
     write(&opt.out_dir.join("calibration.md"), &md)?;

@@ -10,6 +10,10 @@
 //!   3 sphere rows for the rest, W = 0.70 for a lone sphere at Re 1). Products such as
 //!   (E - F a_sh^G) H are over-parametrised (H scales E and F); the fit does not care, the file
 //!   stays the seed's form.
+//! - `full24`: all 24 free, the seed's model as it is. Kept beside `full` because touching
+//!   spheres side by side (a row across the flow) are unshaded with no overlap (a_sh = a_bs = s =
+//!   0, a_f = 1: the inputs of a lone sphere), so W can only lower their drag by lowering every
+//!   sphere's, the lone sphere's included: A < 1 trades the sphere for those rows.
 //! - `reduced8`: 8 free: W = 1 - B a_sh^C + Re^D (E - F a_sh^C) a_bs^I + Re^D S (1 - a_f^Y)
 //!   (A = H = V = X = 1, G = C and R = D shared, T = 0, the s term off). The shading terms of the
 //!   seed plus the free-surface term, which alone sees spheres side by side (no shading there:
@@ -37,15 +41,20 @@ const FULL: [char; 22] = ['B', 'C', 'D', 'E', 'F', 'G', 'H', 'I', 'J', 'K', 'L',
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reduction {
     Full,
+    Full24,
     Reduced8,
 }
 
 impl Reduction {
-    pub const CHOICES: &'static [(&'static str, Reduction)] = &[("full", Reduction::Full), ("reduced8", Reduction::Reduced8)];
+    pub const CHOICES: &'static [(&'static str, Reduction)] = &[("full", Reduction::Full), ("full24", Reduction::Full24), ("reduced8", Reduction::Reduced8)];
+
+    /// The reductions a calibration fits, in report order.
+    pub const ALL: [Reduction; 3] = [Reduction::Full, Reduction::Full24, Reduction::Reduced8];
 
     pub fn word(self) -> &'static str {
         match self {
             Reduction::Full => "full",
+            Reduction::Full24 => "full24",
             Reduction::Reduced8 => "reduced8",
         }
     }
@@ -54,6 +63,7 @@ impl Reduction {
     pub fn letters(self) -> &'static [char] {
         match self {
             Reduction::Full => &FULL,
+            Reduction::Full24 => &crate::clumps::drag::COEFFICIENT_LETTERS,
             Reduction::Reduced8 => &['B', 'C', 'D', 'E', 'F', 'I', 'S', 'Y'],
         }
     }
@@ -87,7 +97,7 @@ impl Reduction {
         let v = |i: usize| x[i].clamp(lo[i], hi[i]);
         let at_ref = |exponent: f64| RE_REF.powf(-exponent);
         let pairs: Vec<(char, f64)> = match self {
-            Reduction::Full => {
+            Reduction::Full | Reduction::Full24 => {
                 let raw: Vec<(char, f64)> = self.letters().iter().enumerate().map(|(i, &l)| (l, v(i))).collect();
                 let get = |l: char| raw.iter().find(|(k, _)| *k == l).map_or(0.0, |p| p.1);
                 let (d, j, r) = (get('D'), get('J'), get('R'));
@@ -100,8 +110,10 @@ impl Reduction {
                         _ => (l, x),
                     })
                     .collect();
-                out.push(('A', 1.0));
-                out.push(('V', get('X')));
+                if self == Reduction::Full {
+                    out.push(('A', 1.0));
+                    out.push(('V', get('X')));
+                }
                 out
             }
             Reduction::Reduced8 => {
@@ -133,7 +145,7 @@ mod tests {
 
     #[test]
     fn neutral_sets_are_unity_and_in_range() {
-        for r in [Reduction::Full, Reduction::Reduced8] {
+        for r in Reduction::ALL {
             let set = r.coefficients(&r.neutral(), "test", "test");
             let w = ShadingFactor::new(set);
             for (re, a_sh, a_bs, a_f, s) in [(0.1, 0.0, 0.0, 1.0, 0.0), (100.0, 1.0, 0.3, 0.8, 2.0)] {
