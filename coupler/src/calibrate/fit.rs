@@ -108,7 +108,7 @@ pub fn fit(samples: &[Sample], opt: &FitOptions) -> Result<FitResult, FitError> 
     for k in 0..opt.starts.max(1) {
         let r = fit_once(samples, &FitOptions { seed: opt.seed.wrapping_add(k as u64), ..opt.clone() })?;
         evaluations += r.evaluations;
-        if best.as_ref().is_none_or(|b| r.cost < b.cost) {
+        if best.as_ref().map_or(true, |b| r.cost < b.cost) {
             best = Some(r);
         }
     }

@@ -28,6 +28,9 @@ use model::Reduction;
 use report::{chain_shape_factor, coefficient_file, ErrorStats, ErrorTable, CHAIN_SHAPE_FACTORS};
 use sample::Sample;
 
+/// A held-out set: its name and which samples it holds.
+type HeldOut = (String, Box<dyn Fn(&Sample) -> bool>);
+
 #[derive(Debug, Clone)]
 pub struct CalibrateOptions {
     pub dataset: PathBuf,
@@ -107,7 +110,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
         let provenance = format!(
             "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 simpleFoam, {}); RMS relative error {:.2} %. Command: {}",
             reduction.word(),
-            reduction.len(),
+            reduction.n_free(),
             o.seed,
             curve.word(),
             samples.len(),
@@ -122,7 +125,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     }
     let _ = writeln!(md, "## Fits\n\n| W | free coefficients | RMS error | evaluations | seconds | evaluations/s | file |\n|---|---|---|---|---|---|---|");
     for f in &fitted {
-        let _ = writeln!(md, "| {} | {} | {:.2} % | {} | {:.1} | {:.0} | `{}` |", f.reduction.word(), f.reduction.len(), 100.0 * f.result.rms, f.result.evaluations, f.result.seconds, f.result.evaluations as f64 / f.result.seconds.max(1e-9), f.file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
+        let _ = writeln!(md, "| {} | {} | {:.2} % | {} | {:.1} | {:.0} | `{}` |", f.reduction.word(), f.reduction.n_free(), 100.0 * f.result.rms, f.result.evaluations, f.result.seconds, f.result.evaluations as f64 / f.result.seconds.max(1e-9), f.file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
     }
 
     // Every law on every sample.
@@ -147,7 +150,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
 
     // Generalisation: hold out a shape, then a Re range.
     let _ = writeln!(md, "\n## Generalisation\n\nFitted without the held-out samples, evaluated on them (and on the rest, for comparison).\n\n| held out | W | n fit | RMS fit | n held out | RMS held out (max) | W = 1 on held out | Hoelzer-Sommerfeld on held out |\n|---|---|---|---|---|---|---|---|");
-    let mut holds: Vec<(String, Box<dyn Fn(&Sample) -> bool>)> = Vec::new();
+    let mut holds: Vec<HeldOut> = Vec::new();
     if let Some(shape) = &opt.hold_out_shape {
         if !samples.iter().any(|s| &s.shape == shape) {
             return Err(CalibrateError::Input(format!("--hold-out-shape {shape}: no such shape in the dataset")));

@@ -68,7 +68,7 @@ impl Reduction {
         }
     }
 
-    pub fn len(self) -> usize {
+    pub fn n_free(self) -> usize {
         self.letters().len()
     }
 

@@ -64,6 +64,7 @@ impl Sample {
                     return Err(bad(format!("the shape has {} spheres, the row {}", shape.template.len(), r.spheres)));
                 }
                 let v = Vector3::from(r.dir());
+                #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN is refused too
                 if !(v.norm() > 0.0) || !(r.re > 0.0) || !r.cd.is_finite() {
                     return Err(bad("direction, Re or Cd out of range".into()));
                 }

@@ -64,6 +64,7 @@ fn snappy(body: &PlacedBody, p: &MeshPlan, s: &CaseSettings, patches: &[String])
     let bands: String = p.bands.iter().map(|(d, l)| format!("({d:.9} {l}) ")).collect();
     // A fluid point off every face and every sphere: far out along an irrational direction.
     let q = 0.5 * p.width;
+    #[allow(clippy::approx_constant)] // an irrational direction, not 1/pi
     let inside = [0.6180339 * q, 0.4142135 * q, 0.3183098 * q];
     let lvl = p.surface_level;
     let _ = write!(

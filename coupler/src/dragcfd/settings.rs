@@ -76,6 +76,7 @@ impl CaseSettings {
         if !self.cells_per_diameter.is_power_of_two() || self.cells_per_diameter < 2 {
             return bad("cells per diameter", "a power of two >= 2 (octree refinement halves cells)", self.cells_per_diameter.to_string());
         }
+        #[allow(clippy::nonminimal_bool)] // written as the range wanted, NaN refused
         if !(self.domain_widths.is_finite() && self.domain_widths >= 4.0) || !(self.domain_widths_low_re.is_finite() && self.domain_widths_low_re >= 4.0) {
             return bad("the domain width", "at least 4 body extents", format!("{} / {}", self.domain_widths, self.domain_widths_low_re));
         }
