@@ -4,11 +4,13 @@
 pub mod mesh;
 pub mod voidfraction;
 pub mod drag;
+pub mod dragcfd;
 pub mod clumps;
 pub mod forces;
 pub mod self_induced;
 
 pub mod binaries;
+pub mod calibrate;
 pub mod case;
 pub mod cfdem;
 pub mod compare;
