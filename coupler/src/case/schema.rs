@@ -205,6 +205,35 @@ fn default_ksl_limit() -> f64 {
     f64::INFINITY
 }
 
+/// JSON has no infinity (serde_json writes `null`, which does not read back as a number), so an
+/// unbounded limit is written as the string "inf"; TOML's own `inf` and a number read as before.
+mod float_or_inf {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(value: &f64, out: S) -> Result<S::Ok, S::Error> {
+        if value.is_infinite() && *value > 0.0 {
+            out.serialize_str("inf")
+        } else {
+            out.serialize_f64(*value)
+        }
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Written {
+        Number(f64),
+        Word(String),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(input: D) -> Result<f64, D::Error> {
+        match Written::deserialize(input)? {
+            Written::Number(x) => Ok(x),
+            Written::Word(w) if w == "inf" => Ok(f64::INFINITY),
+            Written::Word(w) => Err(serde::de::Error::custom(format!("expected a number or \"inf\", got \"{w}\""))),
+        }
+    }
+}
+
 /// CFDEM's `useDDTvoidfraction` words, with names that say what they do.
 #[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "snake_case")]
@@ -278,7 +307,7 @@ pub struct CouplingSpec {
     /// Upper bound on a cell's implicit coefficient Ksl, kg/(m^3 s) (CFDEM implicitCouple's
     /// KslLimit; default: no cap, CFDEM's 1e10 must be set explicitly). The capped part of the drag goes to the fluid as
     /// an explicit source, so momentum stays conserved. Ignored with `momentum = "explicit"`.
-    #[serde(default = "default_ksl_limit")]
+    #[serde(default = "default_ksl_limit", with = "float_or_inf")]
     pub ksl_limit: f64,
     /// Fluid velocity at the spheres for the drag: "cell" or "linear".
     #[serde(default)]
@@ -460,5 +489,28 @@ pub struct OutputSpec {
 impl Default for OutputSpec {
     fn default() -> Self {
         OutputSpec { particle_vtk_every: default_vtk_every(), fluid_vtk: true, monitors: default_monitors() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use serde::{Deserialize, Serialize};
+
+    #[derive(Serialize, Deserialize)]
+    struct Limit {
+        #[serde(with = "super::float_or_inf")]
+        x: f64,
+    }
+
+    #[test]
+    fn an_unbounded_limit_reads_back_from_json_and_toml() {
+        for x in [f64::INFINITY, 1e10, 0.5] {
+            let json = serde_json::to_string(&Limit { x }).unwrap();
+            let back: Limit = serde_json::from_str(&json).unwrap();
+            assert_eq!(back.x, x, "{json}");
+        }
+        let from_toml: Limit = toml::from_str("x = inf").unwrap();
+        assert!(from_toml.x.is_infinite());
+        assert!(serde_json::from_str::<Limit>(r#"{"x":"lots"}"#).is_err());
     }
 }
