@@ -398,7 +398,7 @@ fn drive(
     let mut checkpoints = resume::Checkpoints::new(&dir.root, resume);
     let prior = resume.map(|s| s.wall_seconds).unwrap_or_default();
     let dem_label = dem.label.clone();
-    let fluid_label = "OpenFOAM (tandemPisoFoam)";
+    let fluid_label = FLUID_LABEL;
     let cell_name = |c: &Coupling, row: usize| match c.cell_centre(row) {
         Some(x) => format!("cell {row} (centre ({:.6e}, {:.6e}, {:.6e}) m)", x[0], x[1], x[2]),
         None => format!("cell {row}"),
@@ -471,74 +471,41 @@ fn drive(
         report.translations.push("coupling.scheme = \"concurrent\": OpenFOAM does not run, so there is nothing to overlap (sequential)".into());
     }
     for k in k0..steps {
-        let (stats, wrote);
+        let mut wrote = false;
         if concurrent {
             // DEM interval k+1 beside CFD step k: both got their inputs from the last compute,
             // so the fluid sees the particles of one interval before (its measured cost: README).
-            if let Some(fluid) = fluid.as_ref() {
-                finite::check(&fluid.seg, Writer::Tandem, n_cells, fluid_label, time, &|r| cell_name(&coupling, r))?;
-            }
             timed(&mut timers.dem, || dem.start_step(k))?;
             let fluid = fluid.as_mut().ok_or_else(|| RunError::Model("concurrent scheme without a fluid".into()))?;
-            timed(&mut timers.cfd, || fluid.step(k, interrupt))?;
-            rebook_peer_copy(&mut timers.cfd, &mut timers.exchange, &mut fluid_copy, fluid.seg.header().peer_copy_seconds);
-            timed(&mut timers.exchange, || fluid_state.read_from(&fluid.seg, n_cells));
-            time = fluid.seg.header().time;
-            finite::check(&fluid.seg, Writer::Peer, n_cells, fluid_label, time, &|r| cell_name(&coupling, r))?;
-            wrote = fluid.last_status() & done_status::WROTE_TIME != 0;
+            (time, wrote) = step_fluid(fluid, k, interrupt, timers, &mut fluid_copy, (&mut fluid_state, n_cells), time, &|r| cell_name(&coupling, r))?;
             // What the DEM takes beyond the CFD step (the part that did not overlap).
             timed(&mut timers.dem, || dem.finish_step(interrupt))?;
-            rebook_peer_copy(&mut timers.dem, &mut timers.exchange, &mut dem_copy, dem.peer_copy_seconds());
-            timed(&mut timers.exchange, || particles.read_ranks(dem.segments()));
-            let dem_time = dem.first().header().time;
-            check_dem(&dem, Writer::Peer, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
-            if let Some(bound) = speed_bound {
-                diverging::check(&particles, bound, dem_time, &|r| sphere_name(&particles, r))?;
-            }
-            stats = timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state)).map_err(|e| RunError::Model(e.to_string()))?;
-            timers.coupling_stages = coupling.stage_times();
-            let f = accounting.observe(dem_time, &particles.id, &particles.x, coupling.sphere_cells()).map_err(RunError::Model)?;
-            particle_findings(case, report, f)?;
-            timed(&mut timers.exchange, || {
-                write_dem(&coupling, &mut dem);
-                coupling.write_fluid(&mut fluid.seg);
-            });
-            check_dem(&dem, Writer::Tandem, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
         } else {
             timed(&mut timers.dem, || dem.step(k, interrupt))?;
-            rebook_peer_copy(&mut timers.dem, &mut timers.exchange, &mut dem_copy, dem.peer_copy_seconds());
-            timed(&mut timers.exchange, || particles.read_ranks(dem.segments()));
-            let dem_time = dem.first().header().time;
-            check_dem(&dem, Writer::Peer, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
-            if let Some(bound) = speed_bound {
-                diverging::check(&particles, bound, dem_time, &|r| sphere_name(&particles, r))?;
-            }
-            let stats_k = timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state))
-                .map_err(|e| RunError::Model(e.to_string()))?;
-            timers.coupling_stages = coupling.stage_times();
-            let f = accounting.observe(dem_time, &particles.id, &particles.x, coupling.sphere_cells()).map_err(RunError::Model)?;
-            particle_findings(case, report, f)?;
-            timed(&mut timers.exchange, || {
-                write_dem(&coupling, &mut dem);
-                if let Some(fluid) = fluid.as_mut() {
-                    coupling.write_fluid(&mut fluid.seg);
-                }
-            });
-            check_dem(&dem, Writer::Tandem, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
-            let mut wrote_k = false;
+        }
+        rebook_peer_copy(&mut timers.dem, &mut timers.exchange, &mut dem_copy, dem.peer_copy_seconds());
+        timed(&mut timers.exchange, || particles.read_ranks(dem.segments()));
+        let dem_time = dem.first().header().time;
+        check_dem(&dem, Writer::Peer, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
+        if let Some(bound) = speed_bound {
+            diverging::check(&particles, bound, dem_time, &|r| sphere_name(&particles, r))?;
+        }
+        let stats = timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state)).map_err(|e| RunError::Model(e.to_string()))?;
+        timers.coupling_stages = coupling.stage_times();
+        let f = accounting.observe(dem_time, &particles.id, &particles.x, coupling.sphere_cells()).map_err(RunError::Model)?;
+        particle_findings(case, report, f)?;
+        timed(&mut timers.exchange, || {
+            write_dem(&coupling, &mut dem);
             if let Some(fluid) = fluid.as_mut() {
-                finite::check(&fluid.seg, Writer::Tandem, n_cells, fluid_label, dem_time, &|r| cell_name(&coupling, r))?;
-                timed(&mut timers.cfd, || fluid.step(k, interrupt))?;
-                rebook_peer_copy(&mut timers.cfd, &mut timers.exchange, &mut fluid_copy, fluid.seg.header().peer_copy_seconds);
-                timed(&mut timers.exchange, || fluid_state.read_from(&fluid.seg, n_cells));
-                time = fluid.seg.header().time;
-                finite::check(&fluid.seg, Writer::Peer, n_cells, fluid_label, time, &|r| cell_name(&coupling, r))?;
-                wrote_k = fluid.last_status() & done_status::WROTE_TIME != 0;
-            } else {
-                time = t0 + (k + 1 - k0) as f64 * dt_cfd;
+                coupling.write_fluid(&mut fluid.seg);
             }
-            stats = stats_k;
-            wrote = wrote_k;
+        });
+        check_dem(&dem, Writer::Tandem, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
+        if !concurrent {
+            match fluid.as_mut() {
+                Some(fluid) => (time, wrote) = step_fluid(fluid, k, interrupt, timers, &mut fluid_copy, (&mut fluid_state, n_cells), dem_time, &|r| cell_name(&coupling, r))?,
+                None => time = t0 + (k + 1 - k0) as f64 * dt_cfd,
+            }
         }
         let mut row = vec![time];
         row.extend(monitor_set.values(&particles, &coupling, &stats));
@@ -604,6 +571,31 @@ fn drive(
         fluid_start::foam_to_vtk(&dir.fluid)?;
     }
     Ok(scene)
+}
+
+const FLUID_LABEL: &str = "OpenFOAM (tandemPisoFoam)";
+
+/// One CFD step: tandem's inputs checked (written at `input_time`), the step, the fluid read back
+/// and checked; the fluid's time after it and whether it wrote a time directory.
+#[allow(clippy::too_many_arguments)]
+fn step_fluid(
+    fluid: &mut Peer,
+    k: u64,
+    interrupt: Option<&'static AtomicBool>,
+    timers: &mut StageTimers,
+    copy_seconds: &mut f64,
+    (state, n_cells): (&mut FluidState, usize),
+    input_time: f64,
+    cell_name: &dyn Fn(usize) -> String,
+) -> Result<(f64, bool), RunError> {
+    let label = FLUID_LABEL;
+    finite::check(&fluid.seg, Writer::Tandem, n_cells, label, input_time, cell_name)?;
+    timed(&mut timers.cfd, || fluid.step(k, interrupt))?;
+    rebook_peer_copy(&mut timers.cfd, &mut timers.exchange, copy_seconds, fluid.seg.header().peer_copy_seconds);
+    timed(&mut timers.exchange, || state.read_from(&fluid.seg, n_cells));
+    let time = fluid.seg.header().time;
+    finite::check(&fluid.seg, Writer::Peer, n_cells, label, time, cell_name)?;
+    Ok((time, fluid.last_status() & done_status::WROTE_TIME != 0))
 }
 
 /// Forces (and what else the DEM takes) into each rank's channel, its own rows only.
