@@ -133,6 +133,7 @@ impl SelfInducedStage {
     }
 
     /// Remembers what each corrected sphere gives the fluid in this step.
+    #[allow(clippy::too_many_arguments)]
     pub fn record(&mut self, mesh: &PolyMesh, ids: &[i32], map: &SphereCellMap, vf: &VoidFractionFields, k: &[f64], v: &[[f64; 3]], drag: &[[f64; 3]], reacting: &[[f64; 3]]) {
         self.pending.clear();
         let vols = mesh.cell_volumes();

@@ -214,7 +214,7 @@ pub fn density_ratio(sc: &Scene, d: &[Derived]) -> Vec<Finding> {
         (false, false) => out.push(Finding::new("virtual mass", Kind::Fine, format!("added mass {} of the particle's", pct(am)), "not listed, rightly")),
     }
     if !sc.effects.archimedes && ratio > NEGLIGIBLE {
-        out.push(Finding::new("buoyancy", Kind::Missing, format!("{number}"), "no Archimedes: every particle is too heavy by rho_f / rho_p (tandemPisoFoam's pressure has no hydrostatic part)").effect("Archimedes"));
+        out.push(Finding::new("buoyancy", Kind::Missing, number.to_string(), "no Archimedes: every particle is too heavy by rho_f / rho_p (tandemPisoFoam's pressure has no hydrostatic part)").effect("Archimedes"));
     }
     if sc.model_type == ModelType::B && ratio > 0.1 && sc.fluid_speed > 0.0 {
         out.push(Finding::new("fluid acceleration", Kind::Note, number.clone(), "model B gives the particles buoyancy only: in an accelerating flow the pressure-gradient force (~rho_f/rho_p of the fluid's acceleration) is left out; Bfull or A include it"));

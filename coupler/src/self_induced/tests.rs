@@ -2,10 +2,6 @@
 use super::*;
 use std::f64::consts::PI;
 
-fn mul(t: [[f64; 3]; 3], j: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|a| t[a][0] * j[0] + t[a][1] * j[1] + t[a][2] * j[2])
-}
-
 #[test]
 fn the_transient_stokeslet_keeps_two_thirds_locally_and_is_a_potential_dipole_far_away() {
     let s = 1e-4;
