@@ -124,3 +124,63 @@ fn a_dense_bed_on_cells_under_two_diameters_is_flagged_before_it_runs() {
     // a bed's spheres share cells: the lone-sphere self-induced estimate is not applied to them
     assert!(kinds("self-induced velocity").is_empty(), "{t}");
 }
+
+/// A 200 um sphere of 400 kg/m^3 rising in water, explicit coupling, virtual mass listed, a short
+/// coupling step (0.175 tau_p): virtualMassForce is formed from the slip change between computes
+/// and held over the interval, so with an added mass 0.5 rho_f V = 1.25 times the particle's every
+/// disturbance grows whatever the interval. The scene says so before the first step, and the run
+/// stops as diverging; without virtual mass the same particle rises steadily.
+fn light_particle_case(test: &str, virtual_mass: bool) -> std::path::PathBuf {
+    let vm = if virtual_mass { "[[forces]]\nmodel = \"Archimedes\"\n\n[[forces]]\nmodel = \"virtualMassForce\"" } else { "[[forces]]\nmodel = \"Archimedes\"" };
+    let case = settling(
+        test,
+        &[
+            ("rho = 10.0", "rho = 1000.0\ndt = 1e-4"),
+            ("interval = 100", "interval = 10"),
+            ("end_time = 0.15", "end_time = 0.05"),
+            ("momentum = \"implicit\"", "momentum = \"explicit\""),
+            ("[[forces]]\nmodel = \"Archimedes\"", vm),
+        ],
+        &[("diameter 0.0001 density 3000", "diameter 0.0002 density 400"), ("couple_every 100", "couple_every 10")],
+    );
+    edit(&case.parent().unwrap().join("CFD/constant/transportProperties"), &[("nu [ 0 2 -1 0 0 0 0 ] 1e-05;", "nu [ 0 2 -1 0 0 0 0 ] 1e-06;")]);
+    case
+}
+
+#[test]
+fn a_light_particle_with_explicit_added_mass_is_flagged_and_stopped_before_nan() {
+    let case = light_particle_case("envelope-light-vm", true);
+    let out = root_of(&case).join("run");
+    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
+    assert!(t.contains("scene: verdict: UNSTABLE") && t.contains("unstable at any coupling interval"), "{t}");
+    assert_eq!(scene_kinds(&out, "coupling interval"), ["unstable"]);
+    assert!(!o.status.success() && t.contains("diverging:"), "an unstable added mass ran on:\n{t}");
+    let (h, rows) = finite_series(&out);
+    let n = column(&h, "spheres_inside");
+    assert!(rows.iter().all(|r| r[n] == 1.0), "sphere count");
+
+    let case = light_particle_case("envelope-light", false);
+    let out = root_of(&case).join("run");
+    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
+    assert!(o.status.success(), "{t}");
+    assert_eq!(scene_kinds(&out, "coupling interval"), ["fine"]);
+    let (h, rows) = finite_series(&out);
+    let vy = column(&h, "v_mean_y");
+    // it rises, never faster than the force balance of Di Felice's law with the buoyancy excess
+    let (d, rho_p, rho_f, nu, g) = (2e-4f64, 400.0, 1000.0, 1e-6, 9.81);
+    let lift = (rho_f - rho_p) * std::f64::consts::PI / 6.0 * d.powi(3) * g;
+    let drag = |u: f64| 0.5 * rho_f * u * u * (0.63 + 4.8 / (d * u / nu).sqrt()).powi(2) * std::f64::consts::PI / 4.0 * d * d;
+    let (mut lo, mut hi) = (1e-9, 10.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if drag(mid) < lift {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    // 1 %: the tutorial check's tolerance on the terminal velocity (its own wake in cells of 12 d)
+    for r in &rows {
+        assert!(r[vy] >= -1e-9 && r[vy] <= 1.01 * lo, "v_y = {} vs the force balance {lo}", r[vy]);
+    }
+}

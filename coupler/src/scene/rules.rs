@@ -44,7 +44,7 @@ impl Derived {
     }
 }
 
-fn fmt(x: f64) -> String {
+pub(super) fn fmt(x: f64) -> String {
     if x == 0.0 {
         "0".into()
     } else if x.is_infinite() {
@@ -155,16 +155,29 @@ pub fn coupling_interval(sc: &Scene, d: &[Derived]) -> Vec<Finding> {
     let Some((x, pair, rho)) = worst(sc, d) else { return vec![] };
     let h = sc.dt_cfd;
     let tau = x.tau();
+    // largest_stable_interval answers its smallest scanned interval when even that is unstable
+    let smallest_scanned = 1e-3 * pair.m / pair.k;
     let limits: Vec<String> = Scheme::ALL
         .iter()
         .map(|s| match stability::largest_stable_interval(&pair, *s, sc.dt_dem) {
+            Some(l) if l <= smallest_scanned * (1.0 + 1e-9) => format!("{} none", s.word()),
             Some(l) => format!("{} < {} s", s.word(), fmt(l)),
             None => format!("{} any", s.word()),
         })
         .collect();
     let number = format!("h = {} s = {} tau_p (tau_p = {} s; spectral radius {:.3} with {})", fmt(h), fmt(h / tau), fmt(tau), rho, sc.scheme.word());
     let mut out = vec![];
-    if rho >= 1.0 - 1e-9 {
+    if rho >= 1.0 - 1e-9 && pair.m_added > pair.m {
+        // The virtual mass force is formed from the slip change between two computes and held
+        // over the interval: explicit in the particle's acceleration, it feeds back m_a / m of
+        // each disturbance, so no interval is stable once the added mass outweighs the particle.
+        out.push(Finding::new(
+            "coupling interval",
+            Kind::Unstable,
+            format!("{number}; added mass {} kg > particle mass {} kg", fmt(pair.m_added), fmt(pair.m)),
+            format!("unstable at any coupling interval: virtualMassForce acts explicitly (from the slip change between computes) and its added mass outweighs the particle (rho_p < Cvm rho_f); stable intervals: {}. tandem has no implicit added mass yet: without virtualMassForce the run is stable but its accelerations are too fast (by up to m_a / m)", limits.join(", ")),
+        ));
+    } else if rho >= 1.0 - 1e-9 {
         out.push(Finding::new("coupling interval", Kind::Unstable, number, format!("unstable with {}: the drag of each compute overshoots (a two-step oscillation that grows, or stays bounded where the drag law stiffens); largest stable intervals: {}", sc.scheme.word(), limits.join(", "))));
     } else {
         out.push(Finding::new("coupling interval", Kind::Fine, number, format!("stable; largest stable intervals: {}", limits.join(", "))));
@@ -173,7 +186,8 @@ pub fn coupling_interval(sc: &Scene, d: &[Derived]) -> Vec<Finding> {
     if x.m_fluid > 10.0 * x.mass && x.terminal.is_some() && sc.drag.is_some() {
         let s = x.fact;
         let k = |v: f64| if v > 0.0 { drag_force(sc, &s, v) / v } else { x.k0 };
-        let faller = Faller { weight: x.weight, mass: x.mass, m_added: added_mass(sc, &x), k: &k };
+        // drag is odd in the slip: a particle lighter than the fluid rises as a heavy one falls
+        let faller = Faller { weight: x.weight.abs(), mass: x.mass, m_added: added_mass(sc, &x), k: &k };
         // 40 response times hold the transient and the end state; a long run adds nothing
         let o = settling_map::compare(&faller, sc.scheme, h, sc.dt_dem, sc.end_time.min(40.0 * (x.mass + added_mass(sc, &x)) / x.k0));
         let vt = o.terminal;

@@ -112,6 +112,27 @@ fn an_interval_of_half_the_response_time_makes_the_transient_wrong() {
 }
 
 #[test]
+fn explicit_added_mass_heavier_than_the_particle_is_unstable_at_any_interval() {
+    // rho_p = 400 in water: the added mass 0.5 rho_f V is 1.25 times the particle's
+    let light = Scene { spheres: vec![sphere(1e-3, 400.0, 5.0)], ..water() };
+    let r = report(&light);
+    let f = r.findings.iter().find(|f| f.topic == "coupling interval").unwrap();
+    assert_eq!(f.kind, Kind::Unstable, "{f:?}");
+    // virtual mass is held explicitly in every momentum scheme
+    for s in ["implicit none", "explicit none", "implicit_particle none"] {
+        assert!(f.says.contains("at any coupling interval") && f.says.contains(s), "{s}: {}", f.says);
+    }
+    // a rising particle: its stepped rise is judged with a positive terminal speed
+    let rise = r.findings.iter().find(|f| f.topic == "settling, stepped").unwrap();
+    let (_, vt) = rules::derive(&light).iter().map(|x| (x.weight, x.terminal.unwrap())).next().unwrap();
+    assert!(vt > 1e-3 && rise.number.contains(&format!("terminal {} m/s", rules::fmt(vt))), "{vt}: {}", rise.number);
+    // the same particle without virtual mass, and the glass sphere with it: stable here
+    let no_vm = Scene { effects: Effects { archimedes: true, ..Effects::default() }, ..light };
+    assert_eq!(kind_of(&report(&no_vm), "coupling interval"), Some(Kind::Fine));
+    assert_eq!(kind_of(&report(&water()), "coupling interval"), Some(Kind::Fine));
+}
+
+#[test]
 fn virtual_mass_is_missing_in_water_and_negligible_in_air() {
     let no_vm = Scene { effects: Effects { archimedes: true, ..Effects::default() }, ..water() };
     assert_eq!(kind_of(&report(&no_vm), "virtual mass"), Some(Kind::Missing));
