@@ -184,3 +184,50 @@ fn a_light_particle_with_explicit_added_mass_is_flagged_and_stopped_before_nan()
         assert!(r[vy] >= -1e-9 && r[vy] <= 1.01 * lo, "v_y = {} vs the force balance {lo}", r[vy]);
     }
 }
+
+/// tutorials/clumpSettling/cylinder.toml (4 spheres of 2 mm in a row, rho_p 2500, in water) on
+/// cells 6 x finer (5 mm: the 8 mm clump spans 1.6 cells); 100 coupling steps of 1 ms.
+fn clump_on_fine_cells(test: &str) -> (std::path::PathBuf, String, Vec<String>, Vec<Vec<f64>>) {
+    let case = tutorial_copy(test, "clumpSettling", "cylinder.toml", &[("[fluid]", "[fluid]\nmesh_refinement = 6"), ("end_time = 0.6", "end_time = 0.1")]);
+    let text = std::fs::read_to_string(&case).unwrap();
+    std::fs::write(&case, &text[..text.find("\n[check]").unwrap() + 1]).unwrap();
+    let out = root_of(&case).join("run");
+    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
+    assert!(o.status.success(), "{t}");
+    let (h, rows) = finite_series(&out);
+    (out, t, h, rows)
+}
+
+#[test]
+fn a_clump_larger_than_its_cells_is_flagged_and_stays_finite() {
+    let (out, t, h, rows) = clump_on_fine_cells("envelope-clump-cells");
+    assert_eq!(scene_kinds(&out, "clump larger than a cell"), ["warn"], "{t}");
+    let (time, vy, n) = (column(&h, "time"), column(&h, "v_mean_y"), column(&h, "spheres_inside"));
+    let (eps, clamped) = (column(&h, "eps_min_unclamped"), column(&h, "eps_clamped_cells"));
+    for r in &rows {
+        assert_eq!(r[n], 4.0, "sphere count");
+        assert!(r[eps] > 0.0 && r[eps] <= 1.0 && r[clamped] == 0.0, "eps_min_unclamped {} with {} clamped cells", r[eps], r[clamped]);
+        assert!(r[vy] <= 1e-9, "v_y {} at t = {}: it must fall", r[vy], r[time]);
+    }
+    // drag-limited, not stuck: past a tenth of the drag-free fall g (1 - rho_f / rho_p) t
+    let last = rows.last().unwrap();
+    assert!(-last[vy] > 0.1 * 9.81 * 0.6 * last[time], "{last:?}");
+}
+
+/// From rest, weight less buoyancy against a drag that opposes the fall, a body is never faster
+/// than the drag-free fall g (1 - rho_f / rho_p) t. FAILS today: a clump's sphere velocities
+/// read after the first interval of 10 DEM steps of 1e-4 s are 6.376e-3 m/s against the bound's
+/// 5.886e-3, i.e. gravity acted 10.5 steps and the fluid force 10 (without the fluid forces
+/// (model A, no buoyancy) the free fall reads 1.0300e-2 = 10.5 g dt); a lone sphere reads the
+/// exact g' t. The velocities LIGGGHTS' fix multisphere leaves on a clump's spheres look half a
+/// DEM step of gravity ahead. Ignored until that is traced (LIGGGHTS or the bridge).
+#[test]
+#[ignore = "a clump's sphere velocities read half a DEM step of gravity ahead: see the comment"]
+fn a_clump_from_rest_is_never_faster_than_its_drag_free_fall() {
+    let (_, _, h, rows) = clump_on_fine_cells("envelope-clump-free-fall");
+    let (time, vy) = (column(&h, "time"), column(&h, "v_mean_y"));
+    let g_reduced = 9.81 * (1.0 - 1000.0 / 2500.0);
+    for r in &rows {
+        assert!(-r[vy] <= g_reduced * r[time] * (1.0 + 1e-6), "v_y {} at t = {} above the drag-free fall {}", r[vy], r[time], g_reduced * r[time]);
+    }
+}
