@@ -4,35 +4,18 @@
 //! with a message naming the code, its exit status and its log tail, and leave no child process
 //! and no shared-memory segment behind.
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::path::Path;
 use std::time::Duration;
 use tandem_tests::*;
 
-struct Running {
-    child: Child,
-    out: PathBuf,
-    stderr: PathBuf,
-}
-
-fn start_long_settling(test: &str, extra: &[(&str, &str)]) -> Running {
+fn start_long_settling(test: &str, extra: &[(&str, &str)]) -> Background {
     let mut edits = vec![("end_time = 0.15", "end_time = 60.0")];
     edits.extend_from_slice(extra);
     let case = tutorial_copy(test, "settling", "case.toml", &edits);
-    let out = case.parent().unwrap().parent().unwrap().join("run");
-    let stderr = case.parent().unwrap().parent().unwrap().join("tandem.stderr");
-    let child = Command::new(bin("tandem"))
-        .args(["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"])
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(&stderr).unwrap())
-        .spawn()
-        .unwrap();
-    Running { child, out, stderr }
+    start(&case, &root_of(&case).join("run"))
 }
 
-
-
-fn assert_nothing_left(run: &Running, pid: u32) {
+fn assert_nothing_left(run: &Background, pid: u32) {
     // Children die with their coupler at the latest (PR_SET_PDEATHSIG): give the kernel a moment.
     std::thread::sleep(Duration::from_millis(300));
     let left = processes_with(run.out.to_str().unwrap());

@@ -53,18 +53,23 @@ fn terminal_velocity() -> (f64, f64) {
         let cd = (0.63 + 4.8 / (d * u / nu).sqrt()).powi(2);
         0.5 * rho_f * u * u * cd * area
     };
+    // u -> 0: F -> 0.5 rho_f u^2 area 4.8^2 nu / (d u)
+    let k0 = 0.5 * rho_f * area * 4.8 * 4.8 * nu / d;
+    (balance_speed(w, &drag), w / k0)
+}
+
+/// The speed at which `drag` (increasing) equals `force`, by bisection, m/s.
+fn balance_speed(force: f64, drag: &dyn Fn(f64) -> f64) -> f64 {
     let (mut lo, mut hi) = (1e-9, 10.0);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if drag(mid) < w {
+        if drag(mid) < force {
             lo = mid
         } else {
             hi = mid
         }
     }
-    // u -> 0: F -> 0.5 rho_f u^2 area 4.8^2 nu / (d u)
-    let k0 = 0.5 * rho_f * area * 4.8 * 4.8 * nu / d;
-    (lo, w / k0)
+    lo
 }
 
 fn scene_kinds(out: &Path, topic: &str) -> Vec<String> {
@@ -170,15 +175,7 @@ fn a_light_particle_with_explicit_added_mass_is_flagged_and_stopped_before_nan()
     let (d, rho_p, rho_f, nu, g) = (2e-4f64, 400.0, 1000.0, 1e-6, 9.81);
     let lift = (rho_f - rho_p) * std::f64::consts::PI / 6.0 * d.powi(3) * g;
     let drag = |u: f64| 0.5 * rho_f * u * u * (0.63 + 4.8 / (d * u / nu).sqrt()).powi(2) * std::f64::consts::PI / 4.0 * d * d;
-    let (mut lo, mut hi) = (1e-9, 10.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if drag(mid) < lift {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
+    let lo = balance_speed(lift, &drag);
     // 1 %: the tutorial check's tolerance on the terminal velocity (its own wake in cells of 12 d)
     for r in &rows {
         assert!(r[vy] >= -1e-9 && r[vy] <= 1.01 * lo, "v_y = {} vs the force balance {lo}", r[vy]);
