@@ -18,7 +18,7 @@
 //! particular finite-volume scheme.
 
 use rustfft::num_complex::Complex;
-use rustfft::FftPlanner;
+use rustfft::{Fft, FftPlanner};
 
 /// Lattice size: periodic images 32 cells away leave the near field unchanged to < 0.1 %.
 const N: usize = 32;
@@ -36,6 +36,22 @@ fn wavenumber(i: usize) -> f64 {
 }
 
 /// In-place 3-D inverse FFT of an N^3 array (index (i * N + j) * N + k), normalized.
+/// The FFT of every strided line of the cube: `at(u, v, w)` is the flat index of point w of line
+/// (u, v).
+fn along(a: &mut [Complex<f64>], fft: &dyn Fft<f64>, line: &mut [Complex<f64>], at: impl Fn(usize, usize, usize) -> usize) {
+    for u in 0..N {
+        for v in 0..N {
+            for (w, x) in line.iter_mut().enumerate() {
+                *x = a[at(u, v, w)];
+            }
+            fft.process(line);
+            for (w, x) in line.iter().enumerate() {
+                a[at(u, v, w)] = *x;
+            }
+        }
+    }
+}
+
 fn inverse_3d(a: &mut [Complex<f64>], planner: &mut FftPlanner<f64>) {
     let fft = planner.plan_fft_inverse(N);
     let mut line = vec![Complex::new(0.0, 0.0); N];
@@ -43,30 +59,8 @@ fn inverse_3d(a: &mut [Complex<f64>], planner: &mut FftPlanner<f64>) {
     for chunk in a.chunks_exact_mut(N) {
         fft.process(chunk);
     }
-    // along j
-    for i in 0..N {
-        for k in 0..N {
-            for j in 0..N {
-                line[j] = a[(i * N + j) * N + k];
-            }
-            fft.process(&mut line);
-            for j in 0..N {
-                a[(i * N + j) * N + k] = line[j];
-            }
-        }
-    }
-    // along i
-    for j in 0..N {
-        for k in 0..N {
-            for i in 0..N {
-                line[i] = a[(i * N + j) * N + k];
-            }
-            fft.process(&mut line);
-            for i in 0..N {
-                a[(i * N + j) * N + k] = line[i];
-            }
-        }
-    }
+    along(a, fft.as_ref(), &mut line, |i, k, j| (i * N + j) * N + k);
+    along(a, fft.as_ref(), &mut line, |j, k, i| (i * N + j) * N + k);
     let scale = 1.0 / (N * N * N) as f64;
     a.iter_mut().for_each(|c| *c *= scale);
 }
