@@ -212,14 +212,10 @@ fn a_clump_larger_than_its_cells_is_flagged_and_stays_finite() {
 }
 
 /// From rest, weight less buoyancy against a drag that opposes the fall, a body is never faster
-/// than the drag-free fall g (1 - rho_f / rho_p) t. FAILS today: a clump's sphere velocities
-/// read after the first interval of 10 DEM steps of 1e-4 s are 6.376e-3 m/s against the bound's
-/// 5.886e-3, i.e. gravity acted 10.5 steps and the fluid force 10 (without the fluid forces
-/// (model A, no buoyancy) the free fall reads 1.0300e-2 = 10.5 g dt); a lone sphere reads the
-/// exact g' t. The velocities LIGGGHTS' fix multisphere leaves on a clump's spheres look half a
-/// DEM step of gravity ahead. Ignored until that is traced (LIGGGHTS or the bridge).
+/// than the drag-free fall g (1 - rho_f / rho_p) t. It caught the clump tutorials starting half a
+/// DEM step of gravity ahead (fix insert places a clump after its step's first half kick; the
+/// scripts now switch gravity on after the insertion step).
 #[test]
-#[ignore = "a clump's sphere velocities read half a DEM step of gravity ahead: see the comment"]
 fn a_clump_from_rest_is_never_faster_than_its_drag_free_fall() {
     let (_, _, h, rows) = clump_on_fine_cells("envelope-clump-free-fall");
     let (time, vy) = (column(&h, "time"), column(&h, "v_mean_y"));
