@@ -295,3 +295,38 @@ pub fn parity(path: &Path, title: &str, x_desc: &str, y_desc: &str, series: &[Pa
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }
+
+/// One panel of a grey-scale image: `width` x `height` values in [0, 1], row-major, row 0 at
+/// the bottom.
+pub struct GreyPanel<'a> {
+    pub width: usize,
+    pub height: usize,
+    pub values: &'a [f64],
+}
+
+/// Panels side by side (bottoms aligned, `gap` white pixels between), 0 white, 1 black: a
+/// time-averaged particle distribution reads like the averaged photograph it stands for.
+pub fn grey_panels(path: &Path, panels: &[GreyPanel], gap: usize) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let h = panels.iter().map(|p| p.height).max().unwrap_or(1).max(1);
+    let w = (panels.iter().map(|p| p.width).sum::<usize>() + gap * panels.len().saturating_sub(1)).max(1);
+    let mut buf = vec![255u8; w * h];
+    let mut left = 0;
+    for p in panels {
+        for j in 0..p.height {
+            let row = h - 1 - j;
+            for i in 0..p.width {
+                let v = p.values[j * p.width + i].clamp(0.0, 1.0);
+                buf[row * w + left + i] = (255.0 * (1.0 - v)).round() as u8;
+            }
+        }
+        left += p.width + gap;
+    }
+    let file = std::fs::File::create(path).map_err(|e| err(&e))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w as u32, h as u32);
+    enc.set_color(png::ColorType::Grayscale);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut writer = enc.write_header().map_err(|e| err(&e))?;
+    writer.write_image_data(&buf).map_err(|e| err(&e))?;
+    writer.finish().map_err(|e| err(&e))
+}

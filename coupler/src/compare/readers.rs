@@ -156,10 +156,25 @@ pub struct Snapshot {
     pub id: Vec<i64>,
     pub x: Vec<[f64; 3]>,
     pub v: Vec<[f64; 3]>,
+    /// Sphere radii, m (tandem VTK files; empty where the source has none).
+    pub radius: Vec<f64>,
+}
+
+/// Skips `<name> <type> [components] [LOOKUP_TABLE <table>]` after a legacy VTK `SCALARS`.
+fn skip_scalars_header<'a>(tok: &mut std::iter::Peekable<impl Iterator<Item = &'a str>>) {
+    tok.next();
+    tok.next(); // type
+    if tok.peek().is_some_and(|t| t.parse::<u32>().is_ok()) {
+        tok.next(); // component count
+    }
+    if tok.peek() == Some(&"LOOKUP_TABLE") {
+        tok.next();
+        tok.next();
+    }
 }
 
 /// tandem's particles_<step>.vtk (legacy ASCII written by output/vtk.rs): time from the title
-/// line `tandem particles t=...`, POINTS, and POINT_DATA `id` and `velocity`.
+/// line `tandem particles t=...`, POINTS, and POINT_DATA `id`, `radius` and `velocity`.
 pub fn read_tandem_vtk(path: &Path) -> Result<Snapshot, CompareError> {
     let text = read_text(path)?;
     let mut lines = text.lines();
@@ -184,17 +199,15 @@ pub fn read_tandem_vtk(path: &Path) -> Result<Snapshot, CompareError> {
                 }
             }
             "SCALARS" if tok.peek() == Some(&"id") => {
-                tok.next();
-                tok.next(); // type
-                if tok.peek().is_some_and(|t| t.parse::<u32>().is_ok()) {
-                    tok.next(); // component count
-                }
-                if tok.peek() == Some(&"LOOKUP_TABLE") {
-                    tok.next();
-                    tok.next();
-                }
+                skip_scalars_header(&mut tok);
                 for _ in 0..snap.x.len() {
                     snap.id.push(num(tok.next())? as i64);
+                }
+            }
+            "SCALARS" if tok.peek() == Some(&"radius") => {
+                skip_scalars_header(&mut tok);
+                for _ in 0..snap.x.len() {
+                    snap.radius.push(num(tok.next())?);
                 }
             }
             "VECTORS" if tok.peek() == Some(&"velocity") => {

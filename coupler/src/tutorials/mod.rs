@@ -5,6 +5,7 @@
 //! tolerance is what it is; a row the run cannot answer says why instead of passing or failing.
 
 pub mod bed_exchange;
+pub mod bed_image;
 pub mod clump_settling;
 pub mod packed_bed;
 pub mod published_drag;

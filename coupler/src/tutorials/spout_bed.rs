@@ -19,6 +19,7 @@
 //! which include the clump's rotation.
 
 use super::bed_exchange::time_dirs;
+use super::bed_image::{MeanImage, OccupancySum};
 use super::{CheckError, Row, Source, Tests, Verdict};
 use crate::case::{Case, SpoutBedCheck};
 use crate::compare::readers::{read_tandem_vtk, Snapshot};
@@ -121,16 +122,55 @@ fn read_snapshot(path: &Path) -> Result<Snapshot, CheckError> {
     read_tandem_vtk(path).map_err(|e| CheckError::Data { path: path.into(), what: e.to_string() })
 }
 
-/// The averaged profile of a run from its snapshots at t >= `c.average_from`.
-pub fn averaged_profile(run_dir: &Path, x_range: (f64, f64), c: &SpoutBedCheck) -> Result<Profile, CheckError> {
-    let mut acc = ProfileSum::new(x_range, c.bins, c.height, c.band);
+/// The picture's height: three bed widths from the bottom (the bed, the spout and the fountain
+/// of the seeds' beds), as the snapshots.
+pub fn picture_z_range(lo: [f64; 3], hi: [f64; 3]) -> (f64, f64) {
+    (lo[2], (lo[2] + 3.0 * (hi[0] - lo[0])).min(hi[2]))
+}
+
+/// A third of the smallest sphere radius: a sphere's disc spans ~6 pixels.
+fn pixel_for(s: &Snapshot, path: &Path) -> Result<f64, CheckError> {
+    let r = s.radius.iter().copied().filter(|r| *r > 0.0).fold(f64::INFINITY, f64::min);
+    if s.radius.len() != s.x.len() || !r.is_finite() {
+        return Err(CheckError::Data { path: path.into(), what: "no 'SCALARS radius' for every point (needed for the particle distribution)".into() });
+    }
+    Ok(r / 3.0)
+}
+
+/// The averaged profile and particle distribution of a run from its snapshots at t >=
+/// `c.average_from` (one pass over the files).
+pub fn averaged(run_dir: &Path, lo: [f64; 3], hi: [f64; 3], c: &SpoutBedCheck) -> Result<(Profile, MeanImage), CheckError> {
+    let mut acc = ProfileSum::new((lo[0], hi[0]), c.bins, c.height, c.band);
+    let mut image: Option<OccupancySum> = None;
     for f in particle_files(run_dir)? {
         let s = read_snapshot(&f)?;
         if s.time >= c.average_from - 1e-9 {
             acc.add(s.time, &s.x, &s.v);
+            if image.is_none() {
+                image = Some(OccupancySum::new((lo[0], hi[0]), picture_z_range(lo, hi), pixel_for(&s, &f)?));
+            }
+            if let Some(img) = image.as_mut() {
+                img.add(&s.x, &s.radius);
+            }
         }
     }
-    Ok(acc.profile())
+    let image = image.unwrap_or_else(|| OccupancySum::new((lo[0], hi[0]), picture_z_range(lo, hi), (hi[0] - lo[0]) / 100.0));
+    Ok((acc.profile(), image.image()))
+}
+
+/// Writes the distribution's row means (z, mean coverage across the width) as CSV.
+pub fn write_distribution_csv(path: &Path, img: &MeanImage) -> Result<(), CheckError> {
+    let mut s = String::from("z [m],mean coverage across the width [-]\n");
+    for (z, m) in img.row_means() {
+        s.push_str(&format!("{z:.6e},{m:.6e}\n"));
+    }
+    std::fs::write(path, s).map_err(|e| CheckError::Data { path: path.into(), what: e.to_string() })
+}
+
+/// The distribution's two heights, as a note: the bed surface (rows covered half the time on
+/// average) and the top of the fountain (5 %).
+pub fn distribution_heights(img: &MeanImage) -> (Option<f64>, Option<f64>) {
+    (img.height_at(0.5), img.height_at(0.05))
 }
 
 /// The fluid mesh's extent (the bed's walls), from constant/polyMesh.
@@ -275,10 +315,12 @@ fn snapshot_choice(files: &[PathBuf], c: &SpoutBedCheck) -> Result<Vec<Snapshot>
 
 pub fn check(case: &Case, run_dir: &Path, c: &SpoutBedCheck) -> Result<Verdict, CheckError> {
     let (lo, hi) = mesh_bounds(&run_dir.join("CFD"))?;
-    let x_range = (lo[0], hi[0]);
     let mut rows = stability_rows(run_dir, c)?;
-    let profile = averaged_profile(run_dir, x_range, c)?;
+    let (profile, image) = averaged(run_dir, lo, hi, c)?;
     write_profile_csv(&run_dir.join("profile.csv"), &profile)?;
+    write_distribution_csv(&run_dir.join("distribution.csv"), &image)?;
+    let png = run_dir.join("distribution.png");
+    crate::plot::grey_panels(&png, &[crate::plot::GreyPanel { width: image.width, height: image.height, values: &image.fraction }], 0).map_err(|e| CheckError::Data { path: png.clone(), what: e })?;
     let label = case.spec.case.name.clone();
     let plot_err = |e: String| CheckError::Data { path: run_dir.join("profile.svg"), what: e };
     crate::plot::velocity_profiles(&run_dir.join("profile.svg"), &format!("time-averaged v_z at z = {} m", c.height), &[(label.clone(), profile.x.clone(), profile.vz.clone())], c.measured_peak)
@@ -287,7 +329,7 @@ pub fn check(case: &Case, run_dir: &Path, c: &SpoutBedCheck) -> Result<Verdict, 
     let files = particle_files(run_dir)?;
     for s in snapshot_choice(&files, c)? {
         let path = run_dir.join(format!("snapshot_{:07.3}s.png", s.time));
-        crate::plot::particle_snapshot(&path, &s.x, &s.v, (lo[0], hi[0]), (lo[2], (lo[2] + 3.0 * (hi[0] - lo[0])).min(hi[2])), 4.0)
+        crate::plot::particle_snapshot(&path, &s.x, &s.v, (lo[0], hi[0]), picture_z_range(lo, hi), 4.0)
             .map_err(|e| CheckError::Data { path: path.clone(), what: e })?;
         notes.push(format!("snapshot {} (t = {:.3} s; x across, z up to three widths; colour = v_z, blue down, red up, white at rest, saturated at 2 m/s)", path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), s.time));
     }
@@ -317,6 +359,14 @@ pub fn check(case: &Case, run_dir: &Path, c: &SpoutBedCheck) -> Result<Verdict, 
         )),
         None => notes.push(format!("no averaged profile: no snapshot at or after {} s with a sphere in the slab", c.average_from)),
     }
+    let fmt = |h: Option<f64>| h.map_or("none".to_string(), |z| format!("{z:.4} m"));
+    let (surface, top) = distribution_heights(&image);
+    notes.push(format!(
+        "time-averaged particle distribution over {} snapshots (x across, z up to three widths; black = always covered by a particle seen through the depth, white = never): distribution.png, row means distribution.csv; bed surface (highest row with mean coverage >= 0.5) {}, fountain top (>= 0.05) {}",
+        image.snapshots,
+        fmt(surface),
+        fmt(top)
+    ));
     if let (Some(seed), Some((_, v))) = (c.seed_peak, peak) {
         notes.push(format!("the seed's simulated peak for this case: {seed} m/s; this run: {v:.3} m/s ({:+.0} %); not a tolerance (see the tutorial's notes)", 100.0 * (v - seed) / seed));
     }

@@ -7,7 +7,8 @@
 //! Each run is averaged with its own case's `[check]` parameters (from its run.json), or with
 //! those of a case file given for all (runs made without a `[check]`).
 
-use super::spout_bed::{averaged_profile, mesh_bounds, Profile};
+use super::bed_image::MeanImage;
+use super::spout_bed::{averaged, distribution_heights, mesh_bounds, Profile};
 use super::CheckError;
 use crate::case::{CheckSpec, SpoutBedCheck};
 use crate::output::{ResumePoint, RunReport, Status, WallTimes};
@@ -19,6 +20,8 @@ pub struct VariantRow {
     pub run_dir: PathBuf,
     pub status: Status,
     pub profile: Profile,
+    /// The time-averaged particle distribution over the same snapshots.
+    pub image: MeanImage,
     pub simulated: f64,
     pub wall: WallTimes,
     /// Where the wall times come from when not from run.json's end (a run killed before it
@@ -89,13 +92,14 @@ pub fn read_variants(run_dirs: &[PathBuf], params: Option<&SpoutBedCheck>) -> Re
             data(&dir.join("run.json"), "the run's case has no [check] kind = \"spout_bed\": give its parameters with --case FILE")
         })?;
         let (lo, hi) = mesh_bounds(&dir.join("CFD"))?;
-        let profile = averaged_profile(dir, (lo[0], hi[0]), &c)?;
+        let (profile, image) = averaged(dir, lo, hi, &c)?;
         let (simulated, wall, wall_note) = times(dir, report.simulated_time, report.wall_seconds, report.resume_point.as_ref())?;
         rows.push(VariantRow {
             label: report.case.clone(),
             run_dir: dir.clone(),
             status: report.status,
             profile,
+            image,
             simulated,
             wall,
             wall_note,
@@ -138,6 +142,21 @@ pub fn write_profiles_csv(path: &Path, rows: &[VariantRow]) -> Result<(), CheckE
 }
 
 /// runtime.csv: one row per run with peak, averaging window and wall times.
+/// Every run's row means of its particle distribution, one column per run (rows may differ in
+/// number and pixel size: each column pair is its own z).
+pub fn write_distributions_csv(path: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
+    let means: Vec<Vec<(f64, f64)>> = rows.iter().map(|r| r.image.row_means()).collect();
+    let n = means.iter().map(Vec::len).max().unwrap_or(0);
+    let mut s = rows.iter().map(|r| format!("{0} z [m],{0} mean coverage [-]", r.label.replace(',', ";"))).collect::<Vec<_>>().join(",");
+    s.push('\n');
+    for i in 0..n {
+        let cells: Vec<String> = means.iter().map(|m| m.get(i).map_or(",".to_string(), |(z, c)| format!("{z:.6e},{c:.6e}"))).collect();
+        s.push_str(&cells.join(","));
+        s.push('\n');
+    }
+    std::fs::write(path, s).map_err(|e| data(path, e.to_string()))
+}
+
 pub fn write_runtime_csv(path: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
     let mut s = String::from(
         "run,status,peak vz [m/s],peak x [m],seed peak [m/s],averaged from [s],averaged to [s],snapshots [-],simulated [s],wall total [s],setup [s],cfd [s],dem [s],coupling [s],exchange [s],simulated per wall hour [s/h],coupling+exchange share [-]\n",
@@ -197,6 +216,13 @@ pub fn table(rows: &[VariantRow]) -> String {
         s.push_str(&format!("  {}: {}\n", r.label, r.wall_note.as_deref().unwrap_or_default()));
     }
     s.push_str("  (% of the coupled wall time, i.e. total - setup; tandem % = coupling + exchange; sim s/h = simulated seconds per wall hour)\n");
+    let fmt = |h: Option<f64>| h.map_or("-".to_string(), |z| format!("{z:.4}"));
+    s.push_str(&format!("  {:<w$}  {:>15} {:>15}\n", "run", "bed surface m", "fountain top m"));
+    for r in rows {
+        let (surface, top) = distribution_heights(&r.image);
+        s.push_str(&format!("  {:<w$}  {:>15} {:>15}\n", r.label, fmt(surface), fmt(top)));
+    }
+    s.push_str("  (from the time-averaged particle distribution: the highest row whose mean coverage across the width is >= 0.5 and >= 0.05; distributions.png, left to right in the order above)\n");
     s
 }
 
@@ -205,6 +231,9 @@ pub fn write_all(out: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
     std::fs::create_dir_all(out).map_err(|e| data(out, e.to_string()))?;
     write_profiles_csv(&out.join("profiles.csv"), rows)?;
     write_runtime_csv(&out.join("runtime.csv"), rows)?;
+    write_distributions_csv(&out.join("distributions.csv"), rows)?;
+    let panels: Vec<crate::plot::GreyPanel> = rows.iter().map(|r| crate::plot::GreyPanel { width: r.image.width, height: r.image.height, values: &r.image.fraction }).collect();
+    crate::plot::grey_panels(&out.join("distributions.png"), &panels, 8).map_err(|e| data(&out.join("distributions.png"), e))?;
     let lines: Vec<crate::plot::ProfileLine> = rows.iter().map(|r| (r.label.clone(), r.profile.x.clone(), r.profile.vz.clone())).collect();
     let height = rows.first().map_or(f64::NAN, |r| r.height);
     let measured = rows.iter().find_map(|r| r.measured_peak);
@@ -239,6 +268,7 @@ mod tests {
             run_dir: dir.clone(),
             status: Status::Completed,
             profile: Profile { x: vec![], vz: vec![], samples: vec![], snapshots: 0, t0: f64::NAN, t1: f64::NAN },
+            image: crate::tutorials::bed_image::OccupancySum::new((0.0, 1.0), (0.0, 1.0), 0.5).image(),
             simulated: 0.05,
             wall: WallTimes { cfd: 10.0, dem: 30.0, coupling: 1.0, exchange: 0.5, setup: 8.5, total: 50.0 },
             wall_note: None,
