@@ -245,6 +245,12 @@ pub fn clump_kinds(case: &Case) -> Result<Option<Vec<crate::clumps::bookkeeping:
             return Err(case.invalid("clumps.templates", format!("multisphere types must be 1, 2, ... without gaps or repeats (as LIGGGHTS requires); {at} has type {kind} where {} was expected", i + 1)));
         }
     }
+    if let Some(f) = spec.resolution {
+        // the same rebuild the run copy's scripts get (rundir::rebuild_clump_templates)
+        for (_, t, at) in templates.iter_mut() {
+            *t = crate::clumps::resolution::rebuild(t, f, at).map_err(|e| case.invalid("clumps.resolution", e.to_string()))?;
+        }
+    }
     Ok(Some(templates.into_iter().map(|(_, t, _)| {
         let props = ClumpProperties::of(&t);
         crate::clumps::bookkeeping::ClumpKind::new(t, props)

@@ -237,9 +237,154 @@ pub fn refine_block_mesh(fluid: &Path, factor: f64) -> Result<Vec<String>, Strin
     Ok(changes)
 }
 
+/// `scripts` and every file they `include` (names relative to `dem`, LIGGGHTS' working
+/// directory; names with variables are not followed), each once.
+fn with_includes(dem: &Path, scripts: &[PathBuf]) -> Vec<PathBuf> {
+    let mut all: Vec<PathBuf> = scripts.to_vec();
+    let mut k = 0;
+    while k < all.len() {
+        let text = std::fs::read_to_string(&all[k]).unwrap_or_default();
+        for line in text.lines() {
+            let words: Vec<&str> = line.split_whitespace().collect();
+            if let ["include", file, ..] = words.as_slice() {
+                let path = dem.join(file);
+                if !file.contains('$') && path.is_file() && !all.contains(&path) {
+                    all.push(path);
+                }
+            }
+        }
+        k += 1;
+    }
+    all
+}
+
+/// `clumps.resolution`: rebuilds the template of every `fix ... particletemplate/multisphere`
+/// line of `scripts` and the files they include (in the run copy's DEM directory) with the factor's number of spheres
+/// (clumps::resolution), writes it beside the original as `<stem>-n<N>.multisphere` and
+/// rewrites the line with its sphere count, file, and the exact mass and inertia of the new
+/// union. Refuses, naming the file and line, what it cannot rewrite faithfully: a continued
+/// line, inline spheres, a keyword it does not know, a template off its body frame.
+pub fn rebuild_clump_templates(dem: &Path, scripts: &[PathBuf], factor: f64) -> Result<Vec<String>, String> {
+    use crate::clumps::liggghts::{particletemplate_command, BodyFrame, MassMode, TemplateFix};
+    use crate::clumps::{resolution, ClumpProperties, ClumpTemplate};
+    let mut changes = vec![];
+    for script in &with_includes(dem, scripts) {
+        let text = std::fs::read_to_string(script).map_err(|e| format!("clumps.resolution: cannot read {}: {e}", script.display()))?;
+        let mut out = String::with_capacity(text.len());
+        for (i, line) in text.lines().enumerate() {
+            let at = format!("clumps.resolution: {}:{}", script.display(), i + 1);
+            let words: Vec<&str> = line.split_whitespace().collect();
+            if words.first() != Some(&"fix") || words.get(3) != Some(&"particletemplate/multisphere") {
+                out.push_str(line);
+                out.push('\n');
+                continue;
+            }
+            if line.trim_end().ends_with('&') {
+                return Err(format!("{at}: a particletemplate/multisphere line continued with '&': write it on one line to rebuild it"));
+            }
+            let value = |key: &str, k: usize| -> Result<&str, String> {
+                let i = words.iter().position(|w| *w == key).ok_or_else(|| format!("{at}: no '{key}'"))?;
+                words.get(i + k).copied().ok_or_else(|| format!("{at}: '{key}' has no value"))
+            };
+            let num = |w: &str, key: &str| -> Result<f64, String> { w.parse::<f64>().map_err(|_| format!("{at}: '{key}' is '{w}', not a number (variables are not evaluated)")) };
+            if value("spheres", 1)? != "file" {
+                return Err(format!("{at}: inline spheres: write the template to a file (tandem clump) to rebuild it"));
+            }
+            if value("density", 1)? != "constant" {
+                return Err(format!("{at}: density must be 'constant' to rebuild the template's mass"));
+            }
+            let known = ["atom_type", "density", "nspheres", "ntry", "spheres", "type", "mass", "inertia_tensor", "use_density", "use_volume", "constant", "file", "scale"];
+            let skip_values = |w: &str| -> usize {
+                match w {
+                    "atom_type" | "nspheres" | "ntry" | "type" | "mass" | "scale" => 1,
+                    "density" | "spheres" => 2,
+                    "inertia_tensor" => 6,
+                    _ => 0,
+                }
+            };
+            let mut k = 5;
+            while k < words.len() {
+                if !known.contains(&words[k]) {
+                    return Err(format!("{at}: keyword '{}' is not one tandem can carry over to the rebuilt template", words[k]));
+                }
+                k += 1 + skip_values(words[k]);
+            }
+            let file = value("spheres", 2)?;
+            let scale = if words.iter().position(|w| *w == "scale").is_some() { num(value("scale", 1)?, "scale")? } else { 1.0 };
+            let template = ClumpTemplate::from_multisphere_file(&dem.join(file), scale).map_err(|e| format!("{at}: {e}"))?;
+            let rebuilt = resolution::rebuild(&template, factor, &at).map_err(|e| e.to_string())?;
+            let props = ClumpProperties::of(&rebuilt);
+            let body = BodyFrame::of(&rebuilt, &props);
+            let extent = rebuilt.spheres.iter().map(|s| s.x.iter().map(|c| c.abs()).fold(s.r, f64::max)).fold(0.0, f64::max);
+            if body.rotated || body.origin.iter().any(|c| c.abs() > 1e-9 * extent) {
+                return Err(format!("{at}: the template {file} is not in its body frame (centroid at the origin, principal axes along x y z): write it with tandem clump"));
+            }
+            let stem = std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "clump".into());
+            let new_file = format!("{stem}-n{}.multisphere", rebuilt.len());
+            let comments = vec![format!("{} rebuilt by tandem (clumps.resolution = {factor}) from {file}: {} spheres instead of {}", stem, rebuilt.len(), template.len())];
+            std::fs::write(dem.join(&new_file), rebuilt.to_text(&comments)).map_err(|e| format!("{at}: writing {new_file}: {e}"))?;
+            let whole = |w: &str, key: &str| -> Result<u64, String> { w.parse::<u64>().map_err(|_| format!("{at}: '{key}' is '{w}', not a whole number")) };
+            let fix = TemplateFix {
+                fix_id: words[1].to_string(),
+                group: words[2].to_string(),
+                seed: whole(words.get(4).copied().unwrap_or(""), "seed")?,
+                atom_type: whole(value("atom_type", 1)?, "atom_type")? as u32,
+                multisphere_type: whole(value("type", 1)?, "type")? as u32,
+                ntry: whole(value("ntry", 1)?, "ntry")?,
+                file: new_file.clone(),
+                density: num(value("density", 2)?, "density")?,
+                mass_mode: if words.contains(&"use_density") {
+                    MassMode::UseDensity
+                } else if words.contains(&"use_volume") {
+                    MassMode::UseVolume
+                } else {
+                    MassMode::MonteCarlo
+                },
+            };
+            let command = particletemplate_command(&body, &fix).map_err(|e| format!("{at}: {e}"))?;
+            changes.push(format!("{}:{}: template {file} ({} spheres) -> {new_file} ({} spheres, volume {:.4e} m^3 instead of {:.4e}; clumps.resolution = {factor})", script.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), i + 1, template.len(), rebuilt.len(), props.volume, ClumpProperties::of(&template).volume));
+            out.push_str(&command);
+            out.push('\n');
+        }
+        std::fs::write(script, out).map_err(|e| format!("clumps.resolution: writing {}: {e}", script.display()))?;
+    }
+    if changes.is_empty() {
+        return Err(format!("clumps.resolution: no particletemplate/multisphere line in {}", scripts.iter().map(|s| s.display().to_string()).collect::<Vec<_>>().join(", ")));
+    }
+    Ok(changes)
+}
+
 #[cfg(test)]
 mod refine_tests {
     use super::*;
+
+    #[test]
+    fn resolution_rewrites_the_template_line_of_a_script_and_its_include_with_the_union_s_mass() {
+        let d = std::env::temp_dir().join(format!("tandem-resolution-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let r = 1e-3;
+        let t = crate::clumps::shapes::generate(crate::clumps::shapes::Shape::Chain { n: 2 }, r, 1.0).unwrap();
+        std::fs::write(d.join("two.multisphere"), t.to_text(&[])).unwrap();
+        let line = "fix pts1 all particletemplate/multisphere 15485863 atom_type 1 density constant 2000 nspheres 2 ntry 1000000 spheres file two.multisphere scale 1 type 1 mass 1 inertia_tensor 1 0 0 1 0 1 use_density";
+        std::fs::write(d.join("in.main"), "include in.tpl\nrun 0\n").unwrap();
+        std::fs::write(d.join("in.tpl"), format!("{line}\n")).unwrap();
+        let c = rebuild_clump_templates(&d, &[d.join("in.main")], 1.5).unwrap();
+        assert_eq!(c.len(), 1, "{c:?}");
+        let text = std::fs::read_to_string(d.join("in.tpl")).unwrap();
+        assert!(text.contains("nspheres 3 ") && text.contains("spheres file two-n3.multisphere scale 1") && text.contains("use_density"), "{text}");
+        // three spheres at spacing r: 3 V - 2 lenses of overlap r, lens = pi (4r + d)(2r - d)^2 / 12
+        let volume = 3.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) - 2.0 * std::f64::consts::PI * 5.0 * r * r * r / 12.0;
+        let w: Vec<&str> = text.split_whitespace().collect();
+        let mass: f64 = w[w.iter().position(|x| *x == "mass").unwrap() + 1].parse().unwrap();
+        assert!((mass / (2000.0 * volume) - 1.0).abs() < 1e-6, "{mass} vs {}", 2000.0 * volume);
+        assert_eq!(crate::clumps::ClumpTemplate::from_multisphere_file(&d.join("two-n3.multisphere"), 1.0).unwrap().len(), 3);
+        // a keyword it cannot carry over is refused by line
+        std::fs::write(d.join("in.tpl"), format!("{line} bound_box 1\n")).unwrap();
+        let e = rebuild_clump_templates(&d, &[d.join("in.main")], 1.5).unwrap_err();
+        assert!(e.contains("in.tpl:1") && e.contains("bound_box"), "{e}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
 
     #[test]
     fn refinement_multiplies_every_block_and_refuses_a_case_with_its_own_mesh() {

@@ -37,6 +37,29 @@ fn a_torus_settles_flat_with_the_per_sphere_shading_model() {
     assert!(t.contains("clump settling check (MultiSphereDrag; 12 spheres") && t.contains("overall: PASS"), "{t}");
 }
 
+/// `clumps.resolution = 2`: the torus rebuilt with 24 spheres on the same ring in the run copy
+/// (LIGGGHTS' template and mass) and in the coupler (its law's template): the check integrates
+/// the equation of motion with the coupler's template, so a LIGGGHTS clump of another mass or
+/// shape would fail it. The rebuilt union (overlapping spheres) holds more volume per area seen
+/// by the flow than the 12 touching ones: a heavier torus of about the same frontal area
+/// settles faster.
+#[test]
+fn a_torus_rebuilt_with_twice_the_spheres_settles_as_its_own_law_says_and_faster() {
+    let terminal = |out: &std::path::Path| {
+        let (h, rows) = series(out);
+        -rows.last().unwrap()[column(&h, "v_mean_y")]
+    };
+    let base = tutorial_copy("clump-torus-n12", "clumpSettling", "torus.toml", &[]);
+    let (out12, _) = run(&base, "clump-torus-n12-run");
+    let case = tutorial_copy("clump-torus-n24", "clumpSettling", "torus.toml", &[("[clumps]", "[clumps]\nresolution = 2.0")]);
+    let (out24, t) = run(&case, "clump-torus-n24-run");
+    assert!(t.contains("clump settling check (HoelzerSommerfeldDrag; 24 spheres") && t.contains("overall: PASS"), "{t}");
+    let r = report(&out24);
+    assert_eq!(r["spheres"], 24);
+    assert!(r["translations"].as_array().unwrap().iter().any(|x| x.as_str().unwrap().contains("torus12-n24.multisphere (24 spheres")), "{r}");
+    assert!(terminal(&out24) > terminal(&out12), "{} vs {}", terminal(&out24), terminal(&out12));
+}
+
 /// `tandem check` on an edited copy of the cylinder case: one line naming file and key.
 fn refused(test: &str, file: &str, edits: &[(&str, &str)], expect: &[&str]) {
     let case = tutorial_copy(test, "clumpSettling", file, edits);

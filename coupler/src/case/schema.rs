@@ -111,7 +111,8 @@ fn default_max_spheres() -> usize {
 pub struct DemSpec {
     /// LIGGGHTS input script; its directory is copied into the run directory and run there.
     pub script: PathBuf,
-    /// Rows reserved in the DEM channel (pages are only backed when used).
+    /// Rows reserved in the DEM channel (pages are only backed when used), for the spheres of
+    /// the script's templates (`clumps.resolution` > 1 scales it by its factor).
     #[serde(default = "default_max_spheres")]
     pub max_spheres: usize,
     /// A script LIGGGHTS runs on its own before the coupled run, in the same directory (CFDEM's
@@ -426,6 +427,11 @@ pub struct ClumpsSpec {
     /// the node spacing because the projected areas have kinks).
     #[serde(default = "default_shading_resolution")]
     pub shading_resolution: usize,
+    /// Spheres per clump times this factor: every template (a line or a ring of equal spheres)
+    /// is rebuilt with round(n x factor) spheres of its radius in the run copy (see
+    /// clumps::resolution); None (the default) keeps the script's templates.
+    #[serde(default)]
+    pub resolution: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]

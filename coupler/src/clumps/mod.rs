@@ -27,6 +27,7 @@ pub mod geometry;
 pub mod liggghts;
 mod quadrature;
 pub mod report;
+pub mod resolution;
 pub mod restitution;
 pub mod resultant;
 pub mod shading;

@@ -234,6 +234,11 @@ fn drive(
         if let Some(f) = spec.fluid.mesh_refinement {
             report.translations.extend(crate::rundir::refine_block_mesh(&dir.fluid, f).map_err(RunError::Model)?);
         }
+        if let Some(f) = spec.clumps.as_ref().and_then(|c| c.resolution) {
+            let mut scripts = vec![dir.dem_script.clone()];
+            scripts.extend(spec.dem.init_script.as_ref().map(|i| dir.dem.join(i.file_name().unwrap_or_default())));
+            report.translations.extend(crate::rundir::rebuild_clump_templates(&dir.dem, &scripts, f).map_err(RunError::Model)?);
+        }
     }
     let _ = report.write(&dir.root);
     let mesh = fluid_start::prepare_mesh(&dir.fluid)?;
@@ -263,12 +268,17 @@ fn drive(
         None
     };
     let ranks = spec.dem.ranks;
+    // dem.max_spheres counts the script's spheres; clumps.resolution multiplies them
+    let capacity = match spec.clumps.as_ref().and_then(|c| c.resolution) {
+        Some(f) if f > 1.0 => (spec.dem.max_spheres as f64 * f).ceil() as usize,
+        _ => spec.dem.max_spheres,
+    };
     let dem_base = peer::unique_segment_name("dem");
     // One channel per rank (see peer::ranks); a serial run keeps the one it always had.
     let dem_segs: Vec<Segment> = (0..ranks)
         .map(|r| {
             let name = if ranks == 1 { dem_base.clone() } else { tandem_channel::rank_name(&dem_base, r) };
-            Segment::create(&name, PeerKind::Dem, spec.dem.max_spheres, &dem_arrays).map_err(|e| RunError::Channel(e.to_string()))
+            Segment::create(&name, PeerKind::Dem, capacity, &dem_arrays).map_err(|e| RunError::Channel(e.to_string()))
         })
         .collect::<Result<_, _>>()?;
 
