@@ -20,6 +20,9 @@ constexpr std::size_t FIXED_FIELD_BYTES = 104;
 
 constexpr const char* ENV_SHM = "TANDEM_SHM";
 constexpr const char* ENV_CHANNEL_FD = "TANDEM_CHANNEL_FD";
+// Under mpirun (link.rs ENV_CHANNEL_SOCKET): rank r attaches to the segment "<TANDEM_SHM>.r<r>"
+// and connects to the abstract socket "<TANDEM_CHANNEL_SOCKET>.r<r>" (link.rs rank_name).
+constexpr const char* ENV_CHANNEL_SOCKET = "TANDEM_CHANNEL_SOCKET";
 
 enum PeerKind : std::uint32_t { PEER_FLUID = 1, PEER_DEM = 2 };
 enum ElemType : std::uint32_t { ELEM_F64 = 1, ELEM_I32 = 2 };

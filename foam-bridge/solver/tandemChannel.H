@@ -9,6 +9,11 @@
 // are written; then STEP -> DONE(value = cells) per coupling step; STOP -> BYE. On failure the text
 // goes to Header::message and ERROR is sent. EOF on the socket means the coupler is gone: exit at
 // once, there is nobody to report to.
+//
+// Decomposed (tandemPisoFoam -parallel under mpirun, TANDEM_CHANNEL_SOCKET set): every rank has a
+// channel of its own, found by its MPI rank from the launcher's environment (the rank is needed
+// before MPI is initialised, so that even argument errors reach the coupler); its rows are the
+// rank's local cells, and the coupler maps them to the global mesh (cellProcAddressing).
 
 #ifndef tandemChannel_H
 #define tandemChannel_H
@@ -27,6 +32,7 @@
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include "tandem_channel.h"
@@ -83,7 +89,41 @@ public:
     //- True when the environment asks for channel mode.
     static bool requested()
     {
-        return std::getenv(ENV_SHM) != nullptr || std::getenv(ENV_CHANNEL_FD) != nullptr;
+        return std::getenv(ENV_SHM) != nullptr || std::getenv(ENV_CHANNEL_FD) != nullptr
+            || std::getenv(ENV_CHANNEL_SOCKET) != nullptr;
+    }
+
+    //- This process's MPI rank from the launcher's environment (Open MPI, PMIx, MPICH/Hydra), as
+    //  liggghts-bridge finds it.
+    static long launcherRank()
+    {
+        for (const char* var : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
+        {
+            const char* v = std::getenv(var);
+            if (!v) continue;
+            char* end = nullptr;
+            long r = std::strtol(v, &end, 10);
+            if (end == v || *end != '\0' || r < 0) die(std::string(var) + "='" + v + "' is not a rank number");
+            return r;
+        }
+        die(std::string(ENV_CHANNEL_SOCKET) + " is set but no MPI rank variable (OMPI_COMM_WORLD_RANK, PMIX_RANK, PMI_RANK): start the solver under mpirun");
+    }
+
+    //- Connects to the abstract Unix socket `name` (no file on disk, nothing left by a crash).
+    static int connectAbstract(const std::string& name)
+    {
+        int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        if (fd < 0) die(std::string("socket: ") + std::strerror(errno));
+        sockaddr_un addr;
+        std::memset(&addr, 0, sizeof addr);
+        addr.sun_family = AF_UNIX;
+        if (name.size() + 1 > sizeof addr.sun_path) die("socket name too long: " + name);
+        // Abstract namespace: a leading NUL, the name without a terminator.
+        std::memcpy(addr.sun_path + 1, name.data(), name.size());
+        const socklen_t len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size());
+        if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), len) != 0)
+            die("connect(@" + name + "): " + std::strerror(errno));
+        return fd;
     }
 
     bool active() const { return h_ != nullptr; }
@@ -100,20 +140,30 @@ public:
         if (::getppid() == 1) die("parent already exited");
 
         const char* shm = std::getenv(ENV_SHM);
+        const char* sock = std::getenv(ENV_CHANNEL_SOCKET);
         const char* fds = std::getenv(ENV_CHANNEL_FD);
-        if (!shm || !fds) die(std::string("both ") + ENV_SHM + " and " + ENV_CHANNEL_FD + " must be set");
-        name_ = shm;
+        if (shm && sock)
+        {
+            const std::string rank = ".r" + std::to_string(launcherRank());
+            name_ = shm + rank;
+            fd_ = connectAbstract(sock + rank);
+        }
+        else
+        {
+            if (!shm || !fds) die(std::string("both ") + ENV_SHM + " and " + ENV_CHANNEL_FD + " (or " + ENV_CHANNEL_SOCKET + " under mpirun) must be set");
+            name_ = shm;
 
-        char* end = nullptr;
-        long fd = std::strtol(fds, &end, 10);
-        if (end == fds || *end != '\0' || fd < 0) die(std::string(ENV_CHANNEL_FD) + "='" + fds + "' is not a file descriptor");
-        if (::fcntl(static_cast<int>(fd), F_GETFD) < 0) die(std::string(ENV_CHANNEL_FD) + "=" + fds + " is not open");
-        fd_ = static_cast<int>(fd);
-        // Keep the socket out of anything we might exec (OpenFOAM can spawn helpers).
-        ::fcntl(fd_, F_SETFD, FD_CLOEXEC);
+            char* end = nullptr;
+            long fd = std::strtol(fds, &end, 10);
+            if (end == fds || *end != '\0' || fd < 0) die(std::string(ENV_CHANNEL_FD) + "='" + fds + "' is not a file descriptor");
+            if (::fcntl(static_cast<int>(fd), F_GETFD) < 0) die(std::string(ENV_CHANNEL_FD) + "=" + fds + " is not open");
+            fd_ = static_cast<int>(fd);
+            // Keep the socket out of anything we might exec (OpenFOAM can spawn helpers).
+            ::fcntl(fd_, F_SETFD, FD_CLOEXEC);
+        }
 
-        int sfd = ::shm_open(shm, O_RDWR, 0);
-        if (sfd < 0) die(std::string("shm_open(") + shm + "): " + std::strerror(errno));
+        int sfd = ::shm_open(name_.c_str(), O_RDWR, 0);
+        if (sfd < 0) die("shm_open(" + name_ + "): " + std::strerror(errno));
         struct stat st;
         if (::fstat(sfd, &st) != 0) die(std::string("fstat: ") + std::strerror(errno));
         if (static_cast<std::size_t>(st.st_size) < sizeof(Header)) die("segment smaller than its header");

@@ -100,6 +100,13 @@ pub struct FluidSpec {
     /// knob for mesh refinement. Only for a case meshed by tandem (no polyMesh of its own).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh_refinement: Option<f64>,
+    /// MPI ranks OpenFOAM runs on: the run copy is decomposed (decomposePar, with the case's
+    /// system/decomposeParDict, whose numberOfSubdomains must equal this, or one tandem writes:
+    /// `simple`, the ranks along the mesh's longest axis), `mpirun -np ranks tandemPisoFoam
+    /// -parallel` runs with a channel per rank, and reconstructPar rebuilds the time directories
+    /// at the end. 1: serial.
+    #[serde(default = "one_rank")]
+    pub ranks: usize,
 }
 
 fn default_max_spheres() -> usize {

@@ -9,6 +9,7 @@
 //! clump law for the drag) is decided once, in [`Coupling::new`], not in every step.
 
 mod clump_stage;
+mod decomposed;
 mod drag_stage;
 mod exchange_stage;
 mod fluid_at;

@@ -6,6 +6,7 @@
 //! Connectivity is stored CSR-style (offsets + flat labels, `u32`) to keep it compact and
 //! allocation-free to traverse.
 
+mod decomposition;
 mod foamfile;
 mod geometry;
 pub mod gradient;
@@ -14,6 +15,7 @@ mod polymesh;
 
 use std::path::PathBuf;
 
+pub use decomposition::CellDecomposition;
 pub use geometry::Aabb;
 pub use gradient::GaussGradient;
 pub use locator::{CellLocator, LocatorOptions};

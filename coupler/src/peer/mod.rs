@@ -13,5 +13,5 @@ pub use error::PeerError;
 pub use hang::HangPolicy;
 pub(crate) use error::log_tail as log_tail_of;
 pub use process::{Peer, PeerSpec};
-pub use ranks::DemRanks;
+pub use ranks::Ranks;
 pub use shm_names::{remove_stale_segments, unique_segment_name};

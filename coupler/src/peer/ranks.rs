@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-//! The DEM peer as one or more MPI ranks, each with a channel of its own (segment + socket).
+//! A peer as one or more MPI ranks, each with a channel of its own (segment + socket): the DEM
+//! (`dem.ranks`, rows = the rank's spheres) and the fluid (`fluid.ranks`, rows = the rank's
+//! cells of the decomposed mesh).
 //!
 //! Why a channel per rank rather than one segment with per-rank row ranges: a rank's row count
 //! changes every interval (spheres migrate), so a shared segment needs the ranks to agree on
@@ -23,7 +25,7 @@ use tandem_channel::{Kind, Message, Segment};
 /// How long the launcher gets to report which rank died (mpirun prints it) before it is killed.
 const LAUNCHER_GRACE: Duration = Duration::from_secs(3);
 
-pub struct DemRanks {
+pub struct Ranks {
     /// Rank order; the first holds the process (the bridge, or mpirun).
     peers: Vec<Peer>,
     /// Rows each rank published last.
@@ -31,12 +33,14 @@ pub struct DemRanks {
     pub label: String,
     /// When the STEP awaiting its DONEs was sent.
     started: Option<Instant>,
+    /// The `status` bits of the last DONEs, OR-ed over the ranks.
+    last_status: i32,
 }
 
-impl DemRanks {
-    pub fn new(label: String, peers: Vec<Peer>) -> DemRanks {
+impl Ranks {
+    pub fn new(label: String, peers: Vec<Peer>) -> Ranks {
         let counts = vec![0; peers.len()];
-        DemRanks { peers, counts, label, started: None }
+        Ranks { peers, counts, label, started: None, last_status: 0 }
     }
 
     pub fn ranks(&self) -> usize {
@@ -52,7 +56,7 @@ impl DemRanks {
         })
     }
 
-    /// As [`DemRanks::segments`], writable.
+    /// As [`Ranks::segments`], writable.
     pub fn segments_mut(&mut self) -> impl Iterator<Item = (&mut Segment, Range<usize>)> {
         let mut start = 0;
         self.peers.iter_mut().zip(&self.counts).map(move |(p, &n)| {
@@ -95,9 +99,19 @@ impl DemRanks {
         self.finish_step(interrupt)
     }
 
+    /// `status` of the last DONEs (a fluid peer's [`tandem_channel::layout::done_status`] bits;
+    /// the ranks write their time directories together, so any rank's bit is every rank's).
+    pub fn last_status(&self) -> i32 {
+        match self.peers.len() {
+            1 => self.peers[0].last_status(),
+            _ => self.last_status,
+        }
+    }
+
     /// STEP to every rank; they work while the coupler does something else.
     pub fn start_step(&mut self, index: u64) -> Result<(), PeerError> {
         self.started = Some(Instant::now());
+        self.last_status = 0;
         for r in 0..self.peers.len() {
             let sent = self.peers[r].start_step(index);
             sent.map_err(|e| self.fail(e))?;
@@ -177,7 +191,10 @@ impl DemRanks {
             for r in ready {
                 let got = self.peers[r].expect_within(kind, left.max(Duration::from_millis(1)), interrupt);
                 match got {
-                    Ok(m) => self.counts[r] = m.value as usize,
+                    Ok(m) => {
+                        self.counts[r] = m.value as usize;
+                        self.last_status |= m.status;
+                    }
                     Err(e) => return Err(self.fail(e)),
                 }
                 pending.retain(|&p| p != r);

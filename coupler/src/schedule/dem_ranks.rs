@@ -62,7 +62,7 @@ pub fn grid_fits(script: &str, ranks: usize) -> Result<(), String> {
 
 /// mpirun, from $TANDEM_MPIRUN or PATH; missing: one error saying what to install.
 pub fn find_mpirun() -> Result<PathBuf, crate::binaries::NotFound> {
-    crate::binaries::find("mpirun", "TANDEM_MPIRUN", "dem.ranks > 1 runs LIGGGHTS under mpirun: install Open MPI (apt install openmpi-bin) or set TANDEM_MPIRUN")
+    crate::binaries::find("mpirun", "TANDEM_MPIRUN", "dem.ranks > 1 and fluid.ranks > 1 run the codes under mpirun: install Open MPI (apt install openmpi-bin) or set TANDEM_MPIRUN")
 }
 
 /// `mpirun -np <ranks> <bridge> <args>` with the options a shared host needs: --oversubscribe

@@ -10,11 +10,18 @@ pub const FOAM_ENV: (&str, &str) = ("WM_PROJECT_DIR", "/usr/share/openfoam");
 
 /// Runs an OpenFOAM utility on a case, its output in `log.<tool>` inside the case.
 pub fn foam_tool(case: &Path, tool: &str, extra: &[&str]) -> Result<(), RunError> {
+    foam_program(case, Path::new(tool), extra)
+}
+
+/// As [`foam_tool`] with the utility's path (one found before the run).
+pub fn foam_program(case: &Path, program: &Path, extra: &[&str]) -> Result<(), RunError> {
+    let tool = program.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tool = tool.as_str();
     let log = case.join(format!("log.{tool}"));
     let fail = |what: String| RunError::Tool { tool: tool.into(), dir: case.into(), what };
     let out = std::fs::File::create(&log).map_err(|e| fail(format!("cannot create {}: {e}", log.display())))?;
     let err = out.try_clone().map_err(|e| fail(e.to_string()))?;
-    let status = Command::new(tool)
+    let status = Command::new(program)
         .arg("-case")
         .arg(case)
         .args(extra)

@@ -15,6 +15,8 @@ mod disk;
 mod diverging;
 mod error;
 mod finite;
+mod fluid_peer;
+pub mod fluid_ranks;
 mod fluid_start;
 mod heartbeat;
 mod monitors;
@@ -30,16 +32,17 @@ use crate::binaries;
 use crate::case::{Case, DdtVoidfraction, Scheme};
 use crate::coupling::{ClumpSetup, Coupling, FluidState, Particles};
 use crate::output::{self, liveness, ParticleFields, RunReport, Series, Status, Versions, WallTimes};
-use crate::peer::{self, DemRanks, HangPolicy, Peer, PeerError, PeerSpec};
+use crate::peer::{self, Ranks, HangPolicy, Peer, PeerError, PeerSpec};
 use crate::rundir::RunDir;
 use crate::scene::SceneReport;
 use finite::Writer;
+use fluid_peer::FluidPeer;
 use monitors::MonitorSet;
 use resume::SavedState;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
-use tandem_channel::{layout::done_status, layout::flags, ArraySpec, Kind, PeerKind, Segment};
+use tandem_channel::{layout::flags, ArraySpec, PeerKind, Segment};
 use timers::{rebook_peer_copy, timed};
 
 /// How often run.json is rewritten during the loop (besides at every resume state).
@@ -89,7 +92,12 @@ pub struct RunOutcome {
 pub fn run_case(case: &Case, opts: &RunOptions, mut on_step: impl FnMut(&StepInfo)) -> Result<RunOutcome, RunError> {
     preflight::check(case)?;
     dem_ranks::check(case)?;
-    if case.spec.dem.ranks > 1 {
+    fluid_ranks::check(case)?;
+    let fluid_ranked = case.spec.fluid.ranks > 1 && preflight::fluid_needed(case);
+    if fluid_ranked {
+        fluid_ranks::find_tools()?;
+    }
+    if case.spec.dem.ranks > 1 || fluid_ranked {
         dem_ranks::find_mpirun()?;
     }
     let dem_dir = case.dem_script.parent().unwrap_or(Path::new("."));
@@ -257,10 +265,32 @@ fn drive(
     // An effect not asked for costs nothing: without a force that needs the fluid, OpenFOAM is
     // not started at all and the coupling step is interval * dt_DEM.
     let needs_fluid = coupling.needs_fluid();
-    let fluid_seg = if needs_fluid {
-        Some(Segment::create(&peer::unique_segment_name("fluid"), PeerKind::Fluid, n_cells, &fluid_arrays).map_err(|e| RunError::Channel(e.to_string()))?)
+    let fluid_n = if needs_fluid { spec.fluid.ranks } else { 1 };
+    if spec.fluid.ranks > 1 && !needs_fluid {
+        report.translations.push(format!("fluid.ranks = {}: OpenFOAM does not run (no listed force needs the fluid)", spec.fluid.ranks));
+    }
+    // Decomposed: the subdomains' local cells, mapped to the serial mesh at the channel.
+    let cells = if fluid_n > 1 {
+        let (decompose_par, _) = fluid_ranks::find_tools()?;
+        if resume.is_none() {
+            report.translations.extend(fluid_ranks::decompose(&dir.fluid, fluid_n, coupling.mesh(), &decompose_par)?);
+        }
+        Some(crate::mesh::CellDecomposition::read(&dir.fluid, fluid_n, n_cells).map_err(|e| RunError::Model(format!("the decomposed fluid case: {e}")))?)
     } else {
         None
+    };
+    let fluid_base = peer::unique_segment_name("fluid");
+    let fluid_segs: Vec<Segment> = if needs_fluid {
+        let rows = cells.as_ref().map(|c| c.local_counts()).unwrap_or_else(|| vec![n_cells]);
+        rows.iter()
+            .enumerate()
+            .map(|(r, &n)| {
+                let name = if fluid_n == 1 { fluid_base.clone() } else { tandem_channel::rank_name(&fluid_base, r) };
+                Segment::create(&name, PeerKind::Fluid, n, &fluid_arrays).map_err(|e| RunError::Channel(e.to_string()))
+            })
+            .collect::<Result<_, _>>()?
+    } else {
+        vec![]
     };
     let ranks = spec.dem.ranks;
     let dem_base = peer::unique_segment_name("dem");
@@ -305,12 +335,24 @@ fn drive(
     if let (Some(init), None) = (&spec.dem.init_script, resume) {
         dem_init::run_init_script(&dem_spec, &dir.dem.join(init.file_name().unwrap_or_default()), &dir.root)?;
     }
-    let mut fluid = match fluid_seg {
-        Some(seg) => Some(Peer::spawn(&fluid_spec, seg, hang.clone())?),
-        None => None,
+    let mut fluid = match (fluid_segs.len(), cells) {
+        (0, _) => None,
+        (1, None) => {
+            let seg = fluid_segs.into_iter().next().ok_or_else(|| RunError::Channel("no fluid segment".into()))?;
+            Some(FluidPeer::new(Ranks::new(fluid_spec.label.clone(), vec![Peer::spawn(&fluid_spec, seg, hang.clone())?]), None, n_cells))
+        }
+        (_, cells) => {
+            let mpirun = dem_ranks::find_mpirun()?;
+            let mut args: Vec<std::ffi::OsString> = vec!["-parallel".into()];
+            args.extend(fluid_spec.args.iter().cloned());
+            let ranked = PeerSpec { args: dem_ranks::mpirun_args(fluid_n, &fluid_spec.program, &args), program: mpirun, ..fluid_spec.clone() };
+            let socket = peer::unique_segment_name("fluidsock");
+            let peers = Peer::spawn_ranks(&ranked, fluid_segs, &fluid_base, &socket, hang.clone(), startup, interrupt)?;
+            Some(FluidPeer::new(Ranks::new(format!("{} on {fluid_n} MPI ranks", fluid_spec.label), peers), cells, n_cells))
+        }
     };
-    if let Some(fluid) = fluid.as_mut() {
-        let h = fluid.seg.header_mut();
+    for seg in fluid.iter_mut().flat_map(|f| f.segments_mut()) {
+        let h = seg.header_mut();
         h.rho = spec.fluid.rho;
         h.substeps = 1;
         h.flags = match spec.coupling.model_type {
@@ -324,12 +366,12 @@ fn drive(
             | if resume.is_some() { flags::RESUMED } else { 0 };
     }
     let mut dem = if ranks == 1 {
-        DemRanks::new(dem_spec.label.clone(), vec![Peer::spawn(&dem_spec, dem_segs.into_iter().next().ok_or_else(|| RunError::Channel("no DEM segment".into()))?, hang)?])
+        Ranks::new(dem_spec.label.clone(), vec![Peer::spawn(&dem_spec, dem_segs.into_iter().next().ok_or_else(|| RunError::Channel("no DEM segment".into()))?, hang)?])
     } else {
         let mpirun = dem_ranks::find_mpirun()?;
         let ranked = PeerSpec { args: dem_ranks::mpirun_args(ranks, &dem_spec.program, &dem_spec.args), program: mpirun, ..dem_spec.clone() };
         let socket = peer::unique_segment_name("demsock");
-        DemRanks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, &dem_base, &socket, hang, startup, interrupt)?)
+        Ranks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, &dem_base, &socket, hang, startup, interrupt)?)
     };
     dem.set_substeps(spec.coupling.interval);
 
@@ -337,23 +379,23 @@ fn drive(
     // of anyone can leave a segment behind.
     let fluid_cells = match fluid.as_mut() {
         Some(fluid) => {
-            let hello = fluid.expect_within(Kind::Hello, startup, interrupt)?;
-            fluid.seg.unlink();
-            Some(hello.value)
+            let cells = fluid.hello(startup, interrupt)?;
+            fluid.unlink();
+            Some(cells)
         }
         None => None,
     };
     dem.hello(startup, interrupt)?;
     dem.unlink();
 
-    if let Some(cells) = fluid_cells.filter(|c| *c as usize != n_cells) {
+    if let Some(cells) = fluid_cells.filter(|c| *c != n_cells) {
         return Err(RunError::Model(format!(
             "the fluid solver has {cells} cells but tandem read {n_cells} from {}/constant/polyMesh",
             dir.fluid.display()
         )));
     }
     let dt_dem = dem.first().header().dt;
-    let dt_cfd = fluid.as_ref().map(|f| f.seg.header().dt).unwrap_or(spec.coupling.interval as f64 * dt_dem);
+    let dt_cfd = fluid.as_ref().map(|f| f.first().header().dt).unwrap_or(spec.coupling.interval as f64 * dt_dem);
     if fluid.is_none() {
         report.translations.push("no listed force needs the fluid: OpenFOAM was not started (coupling step = interval * dt_DEM)".into());
     }
@@ -366,7 +408,7 @@ fn drive(
         return Err(RunError::TimeStep { interval, dt_dem, dt_cfd, file: case.file.clone() });
     }
     let t0 = match (fluid.as_ref(), resume) {
-        (Some(f), _) => f.seg.header().time,
+        (Some(f), _) => f.first().header().time,
         (None, Some(s)) => s.time,
         (None, None) => 0.0,
     };
@@ -413,12 +455,12 @@ fn drive(
     timed(&mut timers.exchange, || {
         particles.read_ranks(dem.segments());
         if let Some(fluid) = fluid.as_ref() {
-            fluid_state.read_from(&fluid.seg, n_cells);
+            fluid.read(&mut fluid_state);
         }
     });
     check_dem(&dem, Writer::Peer, &dem_label, dem.first().header().time, &|r| sphere_name(&particles, r))?;
     if let Some(f) = fluid.as_ref() {
-        finite::check(&f.seg, Writer::Peer, n_cells, fluid_label, t0, &|r| cell_name(&coupling, r))?;
+        f.check(Writer::Peer, fluid_label, t0, &|r| cell_name(&coupling, r))?;
     }
     // The scene decides before the first step (not on resume: the run was judged at its start).
     let scene = match resume {
@@ -453,7 +495,7 @@ fn drive(
     timed(&mut timers.exchange, || {
         write_dem(&coupling, &mut dem);
         if let Some(fluid) = fluid.as_mut() {
-            coupling.write_fluid(&mut fluid.seg);
+            fluid.write(&coupling);
         }
     });
     check_dem(&dem, Writer::Tandem, &dem_label, t0, &|r| sphere_name(&particles, r))?;
@@ -467,6 +509,11 @@ fn drive(
     let mut last_report = loop_start;
     let mut time = t0;
     let concurrent = spec.coupling.scheme == Scheme::Concurrent && fluid.is_some();
+    // The resume states know the serial time directories only.
+    let decomposed = fluid.as_ref().is_some_and(|f| f.is_decomposed());
+    if decomposed {
+        report.translations.push("fluid.ranks > 1: no resume states are written (resume of a decomposed fluid is not supported yet)".into());
+    }
     if spec.coupling.scheme == Scheme::Concurrent && !concurrent {
         report.translations.push("coupling.scheme = \"concurrent\": OpenFOAM does not run, so there is nothing to overlap (sequential)".into());
     }
@@ -477,7 +524,7 @@ fn drive(
             // so the fluid sees the particles of one interval before (its measured cost: README).
             timed(&mut timers.dem, || dem.start_step(k))?;
             let fluid = fluid.as_mut().ok_or_else(|| RunError::Model("concurrent scheme without a fluid".into()))?;
-            (time, wrote) = step_fluid(fluid, k, interrupt, timers, &mut fluid_copy, (&mut fluid_state, n_cells), time, &|r| cell_name(&coupling, r))?;
+            (time, wrote) = step_fluid(fluid, k, interrupt, timers, &mut fluid_copy, &mut fluid_state, time, &|r| cell_name(&coupling, r))?;
             // What the DEM takes beyond the CFD step (the part that did not overlap).
             timed(&mut timers.dem, || dem.finish_step(interrupt))?;
         } else {
@@ -497,13 +544,13 @@ fn drive(
         timed(&mut timers.exchange, || {
             write_dem(&coupling, &mut dem);
             if let Some(fluid) = fluid.as_mut() {
-                coupling.write_fluid(&mut fluid.seg);
+                fluid.write(&coupling);
             }
         });
         check_dem(&dem, Writer::Tandem, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
         if !concurrent {
             match fluid.as_mut() {
-                Some(fluid) => (time, wrote) = step_fluid(fluid, k, interrupt, timers, &mut fluid_copy, (&mut fluid_state, n_cells), dem_time, &|r| cell_name(&coupling, r))?,
+                Some(fluid) => (time, wrote) = step_fluid(fluid, k, interrupt, timers, &mut fluid_copy, &mut fluid_state, dem_time, &|r| cell_name(&coupling, r))?,
                 None => time = t0 + (k + 1 - k0) as f64 * dt_cfd,
             }
         }
@@ -526,7 +573,7 @@ fn drive(
         report.spheres = particles.len() as u64;
         report.spheres_outside_mesh = stats.outside_mesh as u64;
         report.particles = accounting.counts;
-        if wrote && k + 1 < steps {
+        if wrote && k + 1 < steps && !decomposed {
             // The fluid wrote a time directory: save the rest of the state at that time.
             let state = SavedState {
                 format: 1,
@@ -566,6 +613,10 @@ fn drive(
     dem.stop(startup)?;
     if let Some(fluid) = fluid.as_mut() {
         fluid.stop(startup)?;
+        if fluid.is_decomposed() {
+            let (_, reconstruct_par) = fluid_ranks::find_tools()?;
+            fluid_ranks::reconstruct(&dir.fluid, fluid_n, &reconstruct_par)?;
+        }
     }
     if spec.output.fluid_vtk && fluid.is_some() {
         fluid_start::foam_to_vtk(&dir.fluid)?;
@@ -579,34 +630,34 @@ const FLUID_LABEL: &str = "OpenFOAM (tandemPisoFoam)";
 /// and checked; the fluid's time after it and whether it wrote a time directory.
 #[allow(clippy::too_many_arguments)]
 fn step_fluid(
-    fluid: &mut Peer,
+    fluid: &mut FluidPeer,
     k: u64,
     interrupt: Option<&'static AtomicBool>,
     timers: &mut StageTimers,
     copy_seconds: &mut f64,
-    (state, n_cells): (&mut FluidState, usize),
+    state: &mut FluidState,
     input_time: f64,
     cell_name: &dyn Fn(usize) -> String,
 ) -> Result<(f64, bool), RunError> {
     let label = FLUID_LABEL;
-    finite::check(&fluid.seg, Writer::Tandem, n_cells, label, input_time, cell_name)?;
+    fluid.check(Writer::Tandem, label, input_time, cell_name)?;
     timed(&mut timers.cfd, || fluid.step(k, interrupt))?;
-    rebook_peer_copy(&mut timers.cfd, &mut timers.exchange, copy_seconds, fluid.seg.header().peer_copy_seconds);
-    timed(&mut timers.exchange, || state.read_from(&fluid.seg, n_cells));
-    let time = fluid.seg.header().time;
-    finite::check(&fluid.seg, Writer::Peer, n_cells, label, time, cell_name)?;
-    Ok((time, fluid.last_status() & done_status::WROTE_TIME != 0))
+    rebook_peer_copy(&mut timers.cfd, &mut timers.exchange, copy_seconds, fluid.peer_copy_seconds());
+    timed(&mut timers.exchange, || fluid.read(state));
+    let time = fluid.first().header().time;
+    fluid.check(Writer::Peer, label, time, cell_name)?;
+    Ok((time, fluid.wrote_time()))
 }
 
 /// Forces (and what else the DEM takes) into each rank's channel, its own rows only.
-fn write_dem(coupling: &Coupling, dem: &mut DemRanks) {
+fn write_dem(coupling: &Coupling, dem: &mut Ranks) {
     for (seg, rows) in dem.segments_mut() {
         coupling.write_dem_rows(seg, rows);
     }
 }
 
 /// The non-finite check of every rank's rows; `name` takes the gathered row.
-fn check_dem(dem: &DemRanks, writer: Writer, label: &str, time: f64, name: &dyn Fn(usize) -> String) -> Result<(), RunError> {
+fn check_dem(dem: &Ranks, writer: Writer, label: &str, time: f64, name: &dyn Fn(usize) -> String) -> Result<(), RunError> {
     for (seg, rows) in dem.segments() {
         finite::check(seg, writer, rows.len(), label, time, &|r| name(rows.start + r))?;
     }

@@ -15,7 +15,7 @@ use crate::case::{Case, CaseSpec};
 use crate::coupling_state::CouplingState;
 use crate::output::liveness::{self, Liveness};
 use crate::output::{ResumePoint, RunReport, Status, WallTimes};
-use crate::peer::DemRanks;
+use crate::peer::Ranks;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -77,7 +77,7 @@ impl Checkpoints {
 
     /// Has LIGGGHTS write its restart, then writes `state` (whose `dem_restart` is filled in
     /// here) and drops the previous state. `fluid_dir` is the run's CFD/.
-    pub fn save(&mut self, dem: &mut DemRanks, interrupt: Option<&AtomicBool>, fluid_dir: &Path, mut state: SavedState) -> Result<ResumePoint, RunError> {
+    pub fn save(&mut self, dem: &mut Ranks, interrupt: Option<&AtomicBool>, fluid_dir: &Path, mut state: SavedState) -> Result<ResumePoint, RunError> {
         let step = state.coupling_steps;
         state.fluid_time_dir = fluid_time_dir(fluid_dir, state.time)
             .ok_or_else(|| err(format!("the fluid reported writing t = {} s but {} has no such time directory", state.time, fluid_dir.display())))?;
