@@ -340,6 +340,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let c = tandem::models::load_case(&case)?;
             schedule::preflight::check(&c)?;
             schedule::dem_ranks::check(&c)?;
+            schedule::fluid_ranks::check(&c)?;
             println!("{}: ok ({} force models, end time {} s)", case.display(), c.spec.forces.len(), c.spec.coupling.end_time);
             Ok(())
         }
