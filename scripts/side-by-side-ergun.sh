@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # ErgunTestMPI side by side on this machine, one run after the other, same inputs: native
 # CFDEMcoupling-PUBLIC (cfdemSolverPiso; build it with ../shared/tools/native-cfdem/build.sh) serial
-# and on 2 ranks, tandem serial and with LIGGGHTS on 2 ranks (dem.ranks = 2). Every run starts from
-# the same init pour (one serial pour, its restart copied to each run); the coupled part is timed.
+# and on 2 ranks, tandem serial, with LIGGGHTS on 2 ranks (dem.ranks = 2) and with both codes on 2
+# ranks (dem.ranks = 2, fluid.ranks = 2). Every run starts from the same init pour (one serial
+# pour, its restart copied to each run); the coupled part is timed.
 # Usage: scripts/side-by-side-ergun.sh [WORK_DIR]   (needs an idle machine: timings are wall time)
+# TANDEM_ONLY=1 skips the native runs.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 case_src=${CFDEM_CASES:-$repo/../shared/cfdem-cases}/ErgunTestMPI
@@ -38,17 +40,18 @@ native() { # name ranks
     t1=$(secs)
     python3 -c "print(f'native   {\"$1\":<10} coupled part {$t1 - $t0:7.1f} s')"
 }
-tandem_run() { # name ranks
+tandem_run() { # name dem_ranks [fluid_ranks]
     prepare "$1" "$2"
     local d=$work/$1
     # The pour is done: the case's init script is left out so both codes start from the same bed.
     "$tandem" import-cfdem "$d" --out "$d/case.toml" > /dev/null
-    python3 - "$d/case.toml" "$2" <<'PY'
+    python3 - "$d/case.toml" "$2" "${3:-1}" <<'PY'
 import re, sys
-p, ranks = sys.argv[1], sys.argv[2]
+p, ranks, fluid_ranks = sys.argv[1], sys.argv[2], sys.argv[3]
 s = open(p).read()
 s = re.sub(r'(?m)^init_script\s*=.*\n', '', s)
 s = re.sub(r'(?m)^ranks\s*=.*$', f'ranks = {ranks}', s)
+s = re.sub(r'(?m)^\[fluid\]\n', f'[fluid]\nranks = {fluid_ranks}\n', s, count=1)
 open(p, 'w').write(s)
 PY
     "$tandem" run "$d/case.toml" --out "$d/run" --plain > "$d/log.tandem" 2>&1
@@ -59,7 +62,10 @@ coupled = w["total"] - w["setup"]
 print(f"tandem   {sys.argv[1]:<10} coupled part {coupled:7.1f} s = dem {w['dem']:.1f} + cfd {w['cfd']:.1f} + coupling {w['coupling']:.1f} + exchange {w['exchange']:.1f} (setup {w['setup']:.1f}, total {w['total']:.1f})")
 PY
 }
-native native1 1
-native native2 2
+if [ -z "${TANDEM_ONLY:-}" ]; then
+    native native1 1
+    native native2 2
+fi
 tandem_run tandem1 1
 tandem_run tandem2 2
+tandem_run tandem22 2 2
