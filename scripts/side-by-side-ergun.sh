@@ -50,9 +50,19 @@ import re, sys
 p, ranks, fluid_ranks = sys.argv[1], sys.argv[2], sys.argv[3]
 s = open(p).read()
 s = re.sub(r'(?m)^init_script\s*=.*\n', '', s)
-s = re.sub(r'(?m)^ranks\s*=.*$', f'ranks = {ranks}', s)
-s = re.sub(r'(?m)^\[fluid\]\n', f'[fluid]\nranks = {fluid_ranks}\n', s, count=1)
-open(p, 'w').write(s)
+want = {'[dem]': ranks, '[fluid]': fluid_ranks}
+out, section = [], None
+for line in s.splitlines():
+    if line.startswith('['):
+        section = line.strip()
+        out.append(line)
+        if section in want:
+            out.append(f'ranks = {want[section]}')
+        continue
+    if section in want and re.match(r'ranks\s*=', line):
+        continue
+    out.append(line)
+open(p, 'w').write('\n'.join(out) + '\n')
 PY
     "$tandem" run "$d/case.toml" --out "$d/run" --plain > "$d/log.tandem" 2>&1
     python3 - "$1" "$d/run/run.json" <<'PY'
