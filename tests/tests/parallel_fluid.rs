@@ -12,9 +12,9 @@
 //! OpenFOAM takes another Krylov path to each linear solution (DIC/DILU preconditioners act per
 //! subdomain, reductions sum in another order), and every solve stops once its normalised
 //! residual is below `tolerance`. So the two runs differ by the solvers' stopping error, which
-//! scales with the tolerance: measured on this packed bed (20 steps, relTol 0), relative to each
-//! quantity's scale, 2.8e-4 (sphere velocity) and 6e-3 (pressure field) at the tutorial's
-//! tolerances (p 1e-6, U 1e-5) and 3.6e-9 and 3.2e-8 at tolerance 1e-12: a factor 3e2..3e4 on
+//! scales with the tolerance: measured on this packed bed (20 steps), relative to each quantity's
+//! scale, 3.3e-4 (sphere velocity) and 6e-3 (pressure field) at the tutorial's solver settings
+//! (p 1e-6, U 1e-5, relTol 0.1) and 4.9e-9 and 3.2e-8 at tolerance 1e-12, relTol 0: a factor 3e2..3e4 on
 //! the tolerance at both ends, the larger for the pressure field (the Poisson matrix amplifies
 //! residual into error most). The tests run at tolerance 1e-12 and allow 1e6 x 1e-12 = 1e-6:
 //! the largest measured factor with 30x headroom. A mapping error (a cell's value in another
