@@ -3,7 +3,8 @@
 //! -parallel with a channel per rank) on the real codes: the packed bed reproduces the serial
 //! coupled series and pressure field within the linear solvers' stopping error; with LIGGGHTS on
 //! two ranks as well (the ranks of the two codes are independent) the settling spheres do too;
-//! the run directory reads as a serial run's (reconstructPar, no processor*/ left). Bad input: a
+//! the run directory reads as a serial run's (reconstructPar, no processor*/ left); a killed
+//! decomposed run resumes. Bad input: a
 //! decomposeParDict for another rank count and a missing decomposePar are refused before the
 //! run; a fluid rank that dies ends the run naming the rank, and leaves nothing behind.
 //!
@@ -121,16 +122,6 @@ fn assert_series_agree(serial: &Path, parallel: &Path, rows: usize) {
     }
 }
 
-/// The cell values of an ascii `volScalarField` file (nonuniform internalField).
-fn internal_field(path: &Path) -> Vec<f64> {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let at = text.find("internalField").unwrap_or_else(|| panic!("{}: no internalField", path.display()));
-    let rest = &text[at..];
-    let open = rest.find('(').unwrap();
-    let close = rest.find(')').unwrap();
-    rest[open + 1..close].split_whitespace().map(|v| v.parse().unwrap()).collect()
-}
-
 #[test]
 fn a_decomposed_packed_bed_reproduces_the_serial_run() {
     let serial = run_ok(&packed_bed("pf-bed-serial", 1));
@@ -145,8 +136,8 @@ fn a_decomposed_packed_bed_reproduces_the_serial_run() {
     // The run directory is a serial run's: the reconstructed pressure field next to the serial one.
     let fluid = two.join("CFD");
     assert!(!fluid.join("processor0").exists() && !fluid.join("processor1").exists(), "processor*/ left in {}", fluid.display());
-    let p1 = internal_field(&serial.join("CFD/0.01/p"));
-    let p2 = internal_field(&fluid.join("0.01/p"));
+    let p1 = field_numbers(&serial.join("CFD/0.01/p"));
+    let p2 = field_numbers(&fluid.join("0.01/p"));
     assert_eq!(p1.len(), 4608, "the serial mesh's cells");
     assert_eq!(p1.len(), p2.len());
     let s = p1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -250,4 +241,67 @@ fn a_dying_fluid_rank_ends_the_run_naming_it_and_leaves_nothing_behind() {
     assert!(left.is_empty(), "processes left behind: {left:?}");
     let segs = segments_of(tandem_pid);
     assert!(segs.is_empty(), "shared-memory segments left behind: {segs:?}");
+}
+
+/// As tests/tests/resume.rs, decomposed: the resume state's fluid time directory is in
+/// processor*/ when the coupler is killed; `--resume` reconstructs it and decomposes again.
+/// Tolerance: series.csv (10 significant digits) byte for byte, as for the serial resume. The
+/// final fields are not bit for bit (the serial resume's are): they differ by a few units in
+/// the last place (measured: U and phi 2e-16, p 8e-15 of the field's scale); the cause is not
+/// found (the restart's fields round-trip exactly at 17 digits; suspect: processor-patch values
+/// at the restart). Bound: 1e-13 of each field's scale, ~10x the largest measured.
+#[test]
+fn a_killed_decomposed_run_resumes() {
+    let case = settling(
+        "pf-resume",
+        &[("rho = 10.0", "rho = 10.0\nranks = 2"), ("[[forces]]\nmodel = \"Archimedes\"", "[[forces]]\nmodel = \"Archimedes\"\n\n[[forces]]\nmodel = \"virtualMassForce\"")],
+        &[],
+    );
+    let root = root_of(&case);
+    let (whole, cut) = (root.join("whole"), root.join("cut"));
+    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", whole.to_str().unwrap(), "--plain"]);
+    assert!(o.status.success(), "{t}");
+
+    // The fluid writes every 0.05 s (50 steps): kill after the first state, before the end.
+    let mut b = start(&case, &cut);
+    let coupler = b.child.id();
+    wait_for_rows(&cut, 60);
+    // SAFETY: plain kill(2) of our own child.
+    assert_eq!(unsafe { libc::kill(coupler as i32, libc::SIGKILL) }, 0);
+    let (status, _) = wait_exit(&mut b.child, Duration::from_secs(20));
+    assert!(!status.success());
+    let killed_at = series_rows(&cut);
+    assert!((60..150).contains(&killed_at), "killed after {killed_at} steps");
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(processes_with(cut.to_str().unwrap()).is_empty(), "every rank dies with its coupler");
+    assert_eq!(report(&cut)["resume_point"]["coupling_steps"], 50);
+    assert!(cut.join("CFD/processor0/0.05").is_dir() && !cut.join("CFD/0.05").exists(), "the state's fluid time is still decomposed");
+
+    let (o, t) = run(&["run", "--resume", cut.to_str().unwrap(), "--plain"]);
+    assert!(o.status.success(), "resume failed:\n{t}");
+    let r = report(&cut);
+    assert_eq!(r["status"], "completed");
+    assert_eq!(r["coupling_steps"], 150);
+    assert!(!cut.join("CFD/processor0").exists(), "processor*/ left after the resumed run");
+    let series = |d: &Path| std::fs::read_to_string(d.join("series.csv")).unwrap();
+    assert_eq!(series(&whole), series(&cut), "series.csv differs after resuming");
+    for field in ["U", "p", "phi", "voidfraction"] {
+        let (a, b) = (field_numbers(&whole.join("CFD/0.15").join(field)), field_numbers(&cut.join("CFD/0.15").join(field)));
+        assert_eq!(a.len(), b.len(), "CFD/0.15/{field}: sizes differ");
+        let s = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!((x - y).abs() <= 1e-13 * s, "CFD/0.15/{field}, value {i}: uninterrupted {x:e} vs resumed {y:e} (scale {s:e})");
+        }
+    }
+}
+
+/// Every number of the internalField of an ascii field file (scalars, or vector components in order).
+fn field_numbers(path: &Path) -> Vec<f64> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let at = text.find("internalField").unwrap_or_else(|| panic!("{}: no internalField", path.display()));
+    let end = text[at..].find("boundaryField").map_or(text.len(), |e| at + e);
+    let body = &text[at..end];
+    let open = body.find('(').unwrap_or_else(|| panic!("{}: internalField is not a list", path.display()));
+    let close = body.rfind(')').unwrap();
+    body[open + 1..close].split(|c: char| c.is_whitespace() || c == '(' || c == ')').filter(|t| !t.is_empty()).map(|t| t.parse().unwrap()).collect()
 }

@@ -81,10 +81,11 @@ pub fn decompose(fluid_dir: &Path, ranks: usize, mesh: &PolyMesh, decompose_par:
     Ok(notes)
 }
 
-/// Rebuilds the serial time directories from the subdomains' and removes processor*/, so the
-/// run directory reads as a serial run's (`tandem verify`, compare, plots, ParaView).
+/// Rebuilds the serial time directories from the subdomains' (those not rebuilt yet) and removes
+/// processor*/, so the run directory reads as a serial run's (`tandem verify`, compare, plots,
+/// ParaView).
 pub fn reconstruct(fluid_dir: &Path, ranks: usize, reconstruct_par: &Path) -> Result<(), RunError> {
-    foam_program(fluid_dir, reconstruct_par, &[])?;
+    foam_program(fluid_dir, reconstruct_par, &["-newTimes"])?;
     for r in 0..ranks {
         let p = fluid_dir.join(format!("processor{r}"));
         std::fs::remove_dir_all(&p).map_err(|e| RunError::Tool { tool: "reconstructPar".into(), dir: fluid_dir.into(), what: format!("rebuilt, but cannot remove {}: {e}", p.display()) })?;

@@ -272,9 +272,8 @@ fn drive(
     // Decomposed: the subdomains' local cells, mapped to the serial mesh at the channel.
     let cells = if fluid_n > 1 {
         let (decompose_par, _) = fluid_ranks::find_tools()?;
-        if resume.is_none() {
-            report.translations.extend(fluid_ranks::decompose(&dir.fluid, fluid_n, coupling.mesh(), &decompose_par)?);
-        }
+        // A resumed run too: its start time was reconstructed (resume::prepare) and is decomposed anew.
+        report.translations.extend(fluid_ranks::decompose(&dir.fluid, fluid_n, coupling.mesh(), &decompose_par)?);
         Some(crate::mesh::CellDecomposition::read(&dir.fluid, fluid_n, n_cells).map_err(|e| RunError::Model(format!("the decomposed fluid case: {e}")))?)
     } else {
         None
@@ -509,11 +508,12 @@ fn drive(
     let mut last_report = loop_start;
     let mut time = t0;
     let concurrent = spec.coupling.scheme == Scheme::Concurrent && fluid.is_some();
-    // The resume states know the serial time directories only.
-    let decomposed = fluid.as_ref().is_some_and(|f| f.is_decomposed());
-    if decomposed {
-        report.translations.push("fluid.ranks > 1: no resume states are written (resume of a decomposed fluid is not supported yet)".into());
-    }
+    // A decomposed fluid writes its time directories in processor<r>/ (rebuilt at the end, or
+    // by a resume).
+    let fluid_times = match fluid.as_ref().is_some_and(|f| f.is_decomposed()) {
+        true => dir.fluid.join("processor0"),
+        false => dir.fluid.clone(),
+    };
     if spec.coupling.scheme == Scheme::Concurrent && !concurrent {
         report.translations.push("coupling.scheme = \"concurrent\": OpenFOAM does not run, so there is nothing to overlap (sequential)".into());
     }
@@ -573,7 +573,7 @@ fn drive(
         report.spheres = particles.len() as u64;
         report.spheres_outside_mesh = stats.outside_mesh as u64;
         report.particles = accounting.counts;
-        if wrote && k + 1 < steps && !decomposed {
+        if wrote && k + 1 < steps {
             // The fluid wrote a time directory: save the rest of the state at that time.
             let state = SavedState {
                 format: 1,
@@ -593,7 +593,7 @@ fn drive(
                     total: prior.total + started.elapsed().as_secs_f64(),
                 },
             };
-            let point = timed(&mut timers.dem, || checkpoints.save(&mut dem, interrupt, &dir.fluid, state))?;
+            let point = timed(&mut timers.dem, || checkpoints.save(&mut dem, interrupt, &fluid_times, state))?;
             report.resume_point = Some(point);
             let _ = report.write(&dir.root);
         }

@@ -122,7 +122,9 @@ fn latest_state(run_root: &Path) -> Result<SavedState, RunError> {
         }
         let Ok(text) = std::fs::read_to_string(e.path()) else { continue };
         let Ok(s) = serde_json::from_str::<SavedState>(&text) else { continue };
-        let complete = s.format == FORMAT && dir.join(&s.dem_restart).is_file() && run_root.join("CFD").join(&s.fluid_time_dir).is_dir();
+        // A decomposed fluid's time directory is in processor0/ until the resume reconstructs it.
+        let fluid_written = ["CFD", "CFD/processor0"].iter().any(|d| run_root.join(d).join(&s.fluid_time_dir).is_dir());
+        let complete = s.format == FORMAT && dir.join(&s.dem_restart).is_file() && fluid_written;
         if complete && best.as_ref().map_or(true, |b| s.coupling_steps > b.coupling_steps) {
             best = Some(s);
         }
@@ -162,6 +164,13 @@ pub fn prepare(run_dir: &Path) -> Result<Resume, RunError> {
 
     // Fluid: later time directories go (the resumed run writes them again), start from the state.
     let fluid = root.join("CFD");
+    if spec.fluid.ranks > 1 && fluid.join("processor0").is_dir() {
+        // A decomposed run: its time directories into the serial layout first (the resumed run
+        // decomposes again from the state's time).
+        let (_, reconstruct_par) = super::fluid_ranks::find_tools()?;
+        super::fluid_ranks::reconstruct(&fluid, spec.fluid.ranks, &reconstruct_par)?;
+        translations.push(format!("CFD/processor0..{}: reconstructed (reconstructPar -newTimes) and removed", spec.fluid.ranks - 1));
+    }
     for (t, name) in super::preflight::time_dirs(&fluid) {
         if t > state.time * (1.0 + 1e-12) + 1e-300 {
             std::fs::remove_dir_all(fluid.join(&name)).map_err(|e| err(format!("removing {}: {e}", fluid.join(&name).display())))?;
