@@ -85,7 +85,12 @@ pub fn decompose(fluid_dir: &Path, ranks: usize, mesh: &PolyMesh, decompose_par:
 /// processor*/, so the run directory reads as a serial run's (`tandem verify`, compare, plots,
 /// ParaView).
 pub fn reconstruct(fluid_dir: &Path, ranks: usize, reconstruct_par: &Path) -> Result<(), RunError> {
-    foam_program(fluid_dir, reconstruct_par, &["-newTimes"])?;
+    // reconstructPar fails on "No times selected" (a run stopped before its first write).
+    let serial: Vec<String> = super::preflight::time_dirs(fluid_dir).into_iter().map(|(_, n)| n).collect();
+    let new = super::preflight::time_dirs(&fluid_dir.join("processor0")).into_iter().any(|(t, n)| t > 0.0 && !serial.contains(&n));
+    if new {
+        foam_program(fluid_dir, reconstruct_par, &["-newTimes"])?;
+    }
     for r in 0..ranks {
         let p = fluid_dir.join(format!("processor{r}"));
         std::fs::remove_dir_all(&p).map_err(|e| RunError::Tool { tool: "reconstructPar".into(), dir: fluid_dir.into(), what: format!("rebuilt, but cannot remove {}: {e}", p.display()) })?;

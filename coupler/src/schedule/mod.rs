@@ -479,6 +479,10 @@ fn drive(
         dem.stop(startup)?;
         if let Some(fluid) = fluid.as_mut() {
             fluid.stop(startup)?;
+            if fluid.is_decomposed() {
+                let (_, reconstruct_par) = fluid_ranks::find_tools()?;
+                fluid_ranks::reconstruct(&dir.fluid, fluid_n, &reconstruct_par)?;
+            }
         }
         return Ok(scene);
     }
