@@ -1,9 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! Turn-taking over a stream socket. A peer that dies closes its end, so a wait ends in
 //! [`LinkError::PeerClosed`] instead of hanging; every wait also has a deadline.
+//!
+//! Over a Unix socket both sides share the segment; over TCP ([`crate::tcp`]) each keeps a
+//! private copy and every message carries the header and the rows the other side reads
+//! ([`Link::send_turn`], [`Link::recv_turn`]).
 
-use crate::layout::Message;
+use crate::layout::{Direction, Message};
+use crate::segment::Segment;
 use std::io::{ErrorKind, Read, Write};
+use std::net::TcpStream;
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd, RawFd};
 use std::os::unix::net::UnixStream;
 use std::sync::atomic::{fence, AtomicBool, Ordering};
@@ -32,10 +38,48 @@ pub enum LinkError {
     Io(#[from] std::io::Error),
     #[error("environment variable {var}: {what}")]
     Env { var: &'static str, what: String },
+    #[error("channel over TCP: {0}")]
+    Tcp(String),
 }
 
 pub struct Link {
-    stream: UnixStream,
+    pub(crate) stream: Stream,
+}
+
+pub(crate) enum Stream {
+    Unix(UnixStream),
+    /// `writes`: the direction of the arrays this side writes (and so streams with its turns).
+    Tcp { stream: TcpStream, writes: Direction },
+}
+
+impl Stream {
+    fn set_read_timeout(&self, t: Option<Duration>) -> std::io::Result<()> {
+        match self {
+            Stream::Unix(s) => s.set_read_timeout(t),
+            Stream::Tcp { stream, .. } => stream.set_read_timeout(t),
+        }
+    }
+
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        match self {
+            Stream::Unix(s) => s.read(buf),
+            Stream::Tcp { stream, .. } => stream.read(buf),
+        }
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        match self {
+            Stream::Unix(s) => s.write_all(buf),
+            Stream::Tcp { stream, .. } => stream.write_all(buf),
+        }
+    }
+
+    fn raw_fd(&self) -> RawFd {
+        match self {
+            Stream::Unix(s) => s.as_raw_fd(),
+            Stream::Tcp { stream, .. } => stream.as_raw_fd(),
+        }
+    }
 }
 
 /// The name of rank `rank`'s own channel: its abstract socket (`base` from
@@ -73,7 +117,7 @@ impl Listener {
             match self.listener.accept() {
                 Ok((stream, _)) => {
                     stream.set_nonblocking(false)?;
-                    return Ok(Link { stream });
+                    return Ok(Link { stream: Stream::Unix(stream) });
                 }
                 Err(e) if e.kind() == ErrorKind::WouldBlock || e.kind() == ErrorKind::Interrupted => {}
                 Err(e) => return Err(e.into()),
@@ -96,7 +140,7 @@ impl Link {
     /// A connected pair: the coupler keeps one end and hands the other to a child.
     pub fn pair() -> Result<(Link, OwnedFd), LinkError> {
         let (a, b) = UnixStream::pair()?;
-        Ok((Link { stream: a }, OwnedFd::from(b)))
+        Ok((Link { stream: Stream::Unix(a) }, OwnedFd::from(b)))
     }
 
     /// The peer side: the descriptor number is taken from [`ENV_CHANNEL_FD`].
@@ -116,7 +160,7 @@ impl Link {
         // Keep it out of anything this peer may exec in turn.
         // SAFETY: plain fcntl on our own descriptor.
         unsafe { libc::fcntl(fd, libc::F_SETFD, libc::FD_CLOEXEC) };
-        Ok(Link { stream })
+        Ok(Link { stream: Stream::Unix(stream) })
     }
 
     /// The peer side under mpirun: connects to the abstract socket of `rank`, named from
@@ -126,17 +170,45 @@ impl Link {
         let base = std::env::var(ENV_CHANNEL_SOCKET).map_err(|_| LinkError::Env { var: ENV_CHANNEL_SOCKET, what: "not set".into() })?;
         let addr = std::os::unix::net::SocketAddr::from_abstract_name(rank_name(&base, rank).as_bytes())?;
         let stream = UnixStream::connect_addr(&addr)?;
-        Ok(Link { stream })
+        Ok(Link { stream: Stream::Unix(stream) })
     }
 
     pub fn raw_fd(&self) -> RawFd {
-        self.stream.as_raw_fd()
+        self.stream.raw_fd()
     }
 
+    /// Whether the link is TCP (each side a private copy of the segment).
+    pub fn is_tcp(&self) -> bool {
+        matches!(self.stream, Stream::Tcp { .. })
+    }
+
+    /// Sends a bare message. On a TCP link that would leave the other side's copy of the
+    /// segment stale, so it is refused there: use [`Link::send_turn`].
     pub fn send(&mut self, msg: Message) -> Result<(), LinkError> {
+        if self.is_tcp() {
+            return Err(LinkError::Tcp("a message without the segment (use send_turn)".into()));
+        }
+        self.send_message(msg)
+    }
+
+    /// Hands the turn over: `msg`, and on TCP the header and the rows in use of the arrays this
+    /// side writes, from `seg`.
+    pub fn send_turn(&mut self, msg: Message, seg: &Segment) -> Result<(), LinkError> {
+        self.send_message(msg)?;
+        if let Stream::Tcp { writes, .. } = self.stream {
+            crate::tcp::write_frame(self, seg, writes)?;
+        }
+        Ok(())
+    }
+
+    fn send_message(&mut self, msg: Message) -> Result<(), LinkError> {
         // Everything written to shared memory before this call is visible to the peer after it.
         fence(Ordering::SeqCst);
-        match self.stream.write_all(&msg.to_bytes()) {
+        self.write_bytes(&msg.to_bytes())
+    }
+
+    pub(crate) fn write_bytes(&mut self, b: &[u8]) -> Result<(), LinkError> {
+        match self.stream.write_all(b) {
             Ok(()) => Ok(()),
             Err(e) if e.kind() == ErrorKind::BrokenPipe || e.kind() == ErrorKind::ConnectionReset => {
                 Err(LinkError::PeerClosed)
@@ -146,10 +218,38 @@ impl Link {
     }
 
     /// Blocks until a whole message arrives, the peer closes, `timeout` passes, or `interrupt`
-    /// becomes true.
+    /// becomes true. Refused on a TCP link (see [`Link::send`]): use [`Link::recv_turn`].
     pub fn recv(&mut self, timeout: Duration, interrupt: Option<&AtomicBool>) -> Result<Message, LinkError> {
+        if self.is_tcp() {
+            return Err(LinkError::Tcp("a message without the segment (use recv_turn)".into()));
+        }
+        self.recv_message(Instant::now() + timeout, timeout, interrupt)
+    }
+
+    /// Takes the turn: as [`Link::recv`], and on TCP the header and the other side's rows that
+    /// follow the message, into `seg`, within the same deadline.
+    pub fn recv_turn(&mut self, timeout: Duration, interrupt: Option<&AtomicBool>, seg: &mut Segment) -> Result<Message, LinkError> {
         let deadline = Instant::now() + timeout;
+        let msg = self.recv_message(deadline, timeout, interrupt)?;
+        if let Stream::Tcp { writes, .. } = self.stream {
+            let theirs = match writes {
+                Direction::ToPeer => Direction::FromPeer,
+                Direction::FromPeer => Direction::ToPeer,
+            };
+            crate::tcp::read_frame(self, seg, theirs, deadline, timeout, interrupt)?;
+        }
+        Ok(msg)
+    }
+
+    fn recv_message(&mut self, deadline: Instant, timeout: Duration, interrupt: Option<&AtomicBool>) -> Result<Message, LinkError> {
         let mut buf = [0u8; 16];
+        self.read_exact_by(&mut buf, deadline, timeout, interrupt)?;
+        fence(Ordering::SeqCst);
+        Ok(Message::from_bytes(&buf))
+    }
+
+    /// Fills `buf` unless the peer closes, `deadline` passes or `interrupt` becomes true.
+    pub(crate) fn read_exact_by(&mut self, buf: &mut [u8], deadline: Instant, timeout: Duration, interrupt: Option<&AtomicBool>) -> Result<(), LinkError> {
         let mut have = 0;
         while have < buf.len() {
             if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
@@ -168,8 +268,7 @@ impl Link {
                 Err(e) => return Err(e.into()),
             }
         }
-        fence(Ordering::SeqCst);
-        Ok(Message::from_bytes(&buf))
+        Ok(())
     }
 }
 
@@ -217,7 +316,7 @@ mod tests {
     #[test]
     fn message_roundtrip() {
         let (mut a, b) = Link::pair().unwrap();
-        let mut b = Link { stream: UnixStream::from(b) };
+        let mut b = Link { stream: Stream::Unix(UnixStream::from(b)) };
         b.send(Message { kind: Kind::Done as u32, status: -3, value: 1 << 40 }).unwrap();
         let m = a.recv(Duration::from_secs(1), None).unwrap();
         assert_eq!(m.kind(), Some(Kind::Done));

@@ -3,7 +3,7 @@
 
 use crate::layout::{self, ArrayDesc, ArrayId, Direction, ElemType, Header, PeerKind};
 use nix::fcntl::OFlag;
-use nix::sys::mman::{mmap, munmap, shm_open, shm_unlink, MapFlags, ProtFlags};
+use nix::sys::mman::{mmap, mmap_anonymous, munmap, shm_open, shm_unlink, MapFlags, ProtFlags};
 use nix::sys::stat::{fstat, Mode};
 use nix::unistd::ftruncate;
 use std::num::NonZeroUsize;
@@ -64,28 +64,7 @@ impl Segment {
         capacity: usize,
         arrays: &[ArraySpec],
     ) -> Result<Segment, SegmentError> {
-        if arrays.len() > layout::MAX_ARRAYS {
-            return Err(SegmentError::Invalid {
-                name: name.into(),
-                what: format!("{} arrays requested, at most {}", arrays.len(), layout::MAX_ARRAYS),
-            });
-        }
-        let mut descs = [ArrayDesc::default(); layout::MAX_ARRAYS];
-        let mut offset = layout::HEADER_BYTES;
-        for (slot, spec) in descs.iter_mut().zip(arrays) {
-            let (ncomp, elem, dir) = spec.0.shape();
-            offset = align_up(offset, layout::ARRAY_ALIGN);
-            *slot = ArrayDesc {
-                id: spec.0 as u32,
-                ncomp,
-                elem: elem as u32,
-                direction: dir as u32,
-                offset: offset as u64,
-                reserved: 0,
-            };
-            offset += capacity * ncomp as usize * elem_bytes(elem);
-        }
-        let len = align_up(offset.max(layout::HEADER_BYTES), 4096);
+        let (descs, len) = plan(name, capacity, arrays)?;
         let os = |op, source| SegmentError::Os { name: name.into(), op, source };
         let fd = shm_open(
             name,
@@ -101,15 +80,107 @@ impl Segment {
         ftruncate(&fd, len as libc::off_t).map_err(|e| fail("ftruncate", e))?;
         let base = map(&fd, len).map_err(|e| fail("mmap", e))?;
         let mut seg = Segment { name: name.into(), base, len, owner: true, unlinked: false };
-        let h = seg.header_mut();
+        seg.init_header(peer, capacity, arrays.len(), descs);
+        Ok(seg)
+    }
+
+    /// The same layout as [`Segment::create`] in private memory of this process: the coupler's
+    /// side of a channel over TCP (`label` names it in messages, e.g. the address).
+    pub fn create_private(
+        label: &str,
+        peer: PeerKind,
+        capacity: usize,
+        arrays: &[ArraySpec],
+    ) -> Result<Segment, SegmentError> {
+        let (descs, len) = plan(label, capacity, arrays)?;
+        let base = map_private(len).map_err(|source| SegmentError::Os { name: label.into(), op: "mmap", source })?;
+        let mut seg = Segment { name: label.into(), base, len, owner: false, unlinked: true };
+        seg.init_header(peer, capacity, arrays.len(), descs);
+        Ok(seg)
+    }
+
+    /// A private segment laid out as `header` says (the peer's side of a channel over TCP: the
+    /// coupler sends its header first); checks magic, version and the descriptors' extents.
+    pub fn from_header(label: &str, header: &[u8; layout::HEADER_BYTES]) -> Result<Segment, SegmentError> {
+        let invalid = |what: String| SegmentError::Invalid { name: label.into(), what };
+        // SAFETY: Header is plain old data of exactly HEADER_BYTES; read_unaligned copies it.
+        let h: Header = unsafe { std::ptr::read_unaligned(header.as_ptr() as *const Header) };
+        check_magic(label, &h)?;
+        let len = h.total_bytes as usize;
+        if len < layout::HEADER_BYTES || len % 4096 != 0 || h.n_arrays as usize > layout::MAX_ARRAYS {
+            return Err(invalid(format!("header says {len} bytes and {} arrays", h.n_arrays)));
+        }
+        for d in &h.arrays[..h.n_arrays as usize] {
+            let ok = ArrayId::from_u32(d.id).is_some_and(|id| {
+                let (ncomp, elem, dir) = id.shape();
+                let end = (d.offset as usize).checked_add((h.capacity as usize).saturating_mul(ncomp as usize * elem_bytes(elem)));
+                d.ncomp == ncomp && d.elem == elem as u32 && d.direction == dir as u32 && d.offset as usize >= layout::HEADER_BYTES && end.is_some_and(|e| e <= len)
+            });
+            if !ok {
+                return Err(invalid(format!("array descriptor {d:?} does not fit the protocol or the {len} bytes")));
+            }
+        }
+        let base = map_private(len).map_err(|source| SegmentError::Os { name: label.into(), op: "mmap", source })?;
+        let mut seg = Segment { name: label.into(), base, len, owner: false, unlinked: true };
+        seg.bytes_mut(0, layout::HEADER_BYTES).copy_from_slice(header);
+        Ok(seg)
+    }
+
+    fn init_header(&mut self, peer: PeerKind, capacity: usize, n_arrays: usize, descs: [ArrayDesc; layout::MAX_ARRAYS]) {
+        let len = self.len;
+        let h = self.header_mut();
         h.magic = layout::MAGIC;
         h.version = layout::VERSION;
         h.peer = peer as u32;
         h.total_bytes = len as u64;
         h.capacity = capacity as u64;
-        h.n_arrays = arrays.len() as u32;
+        h.n_arrays = n_arrays as u32;
         h.arrays = descs;
-        Ok(seg)
+    }
+
+    /// Mapped length in bytes (header + arrays, page-rounded).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// `len` bytes of the mapping from `offset`; panics outside it (callers check extents).
+    pub(crate) fn bytes(&self, offset: usize, len: usize) -> &[u8] {
+        assert!(offset.checked_add(len).is_some_and(|e| e <= self.len), "segment byte range out of bounds");
+        // SAFETY: in bounds (asserted); the mapping lives as long as self.
+        unsafe { std::slice::from_raw_parts(self.base.as_ptr().add(offset), len) }
+    }
+
+    pub(crate) fn bytes_mut(&mut self, offset: usize, len: usize) -> &mut [u8] {
+        assert!(offset.checked_add(len).is_some_and(|e| e <= self.len), "segment byte range out of bounds");
+        // SAFETY: as in `bytes`, exclusive through &mut self.
+        unsafe { std::slice::from_raw_parts_mut(self.base.as_ptr().add(offset), len) }
+    }
+
+    /// The byte ranges the side writing in `writer` direction hands over with a turn: the rows in
+    /// use (`count`, or `clump_count` for per-clump arrays) of each of its arrays, in descriptor
+    /// order. Both sides compute the same ranges from the same header.
+    pub(crate) fn turn_ranges(&self, writer: Direction) -> Result<Vec<(usize, usize)>, String> {
+        let h = self.header();
+        let n = (h.n_arrays as usize).min(layout::MAX_ARRAYS);
+        let mut out = Vec::with_capacity(n);
+        for d in &h.arrays[..n] {
+            let Some(id) = ArrayId::from_u32(d.id) else { return Err(format!("unknown array id {}", d.id)) };
+            let (ncomp, elem, dir) = id.shape();
+            if dir != writer {
+                continue;
+            }
+            let rows = if id.per_clump() { h.clump_count } else { h.count }.min(h.capacity) as usize;
+            let len = rows * ncomp as usize * elem_bytes(elem);
+            if (d.offset as usize).checked_add(len).is_none_or(|e| e > self.len) {
+                return Err(format!("array {id:?} ({rows} rows at offset {}) exceeds the {} bytes", d.offset, self.len));
+            }
+            out.push((d.offset as usize, len));
+        }
+        Ok(out)
     }
 
     /// Opens an existing segment (peer side) and checks magic, version and size.
@@ -124,18 +195,7 @@ impl Segment {
         let base = map(&fd, len).map_err(|e| os("mmap", e))?;
         let seg = Segment { name: name.into(), base, len, owner: false, unlinked: true };
         let h = seg.header();
-        if h.magic != layout::MAGIC || h.version != layout::VERSION {
-            return Err(SegmentError::Invalid {
-                name: name.into(),
-                what: format!(
-                    "magic {:#x} version {} (expected {:#x} version {})",
-                    h.magic,
-                    h.version,
-                    layout::MAGIC,
-                    layout::VERSION
-                ),
-            });
-        }
+        check_magic(name, h)?;
         if h.total_bytes as usize != len {
             return Err(SegmentError::Invalid {
                 name: name.into(),
@@ -241,6 +301,56 @@ impl Segment {
         m[..n].copy_from_slice(&text.as_bytes()[..n]);
         m[n] = 0;
     }
+}
+
+/// Array offsets and the page-rounded length of a segment holding `arrays` of `capacity` rows.
+fn plan(name: &str, capacity: usize, arrays: &[ArraySpec]) -> Result<([ArrayDesc; layout::MAX_ARRAYS], usize), SegmentError> {
+    if arrays.len() > layout::MAX_ARRAYS {
+        return Err(SegmentError::Invalid {
+            name: name.into(),
+            what: format!("{} arrays requested, at most {}", arrays.len(), layout::MAX_ARRAYS),
+        });
+    }
+    let mut descs = [ArrayDesc::default(); layout::MAX_ARRAYS];
+    let mut offset = layout::HEADER_BYTES;
+    for (slot, spec) in descs.iter_mut().zip(arrays) {
+        let (ncomp, elem, dir) = spec.0.shape();
+        offset = align_up(offset, layout::ARRAY_ALIGN);
+        *slot = ArrayDesc {
+            id: spec.0 as u32,
+            ncomp,
+            elem: elem as u32,
+            direction: dir as u32,
+            offset: offset as u64,
+            reserved: 0,
+        };
+        offset += capacity * ncomp as usize * elem_bytes(elem);
+    }
+    Ok((descs, align_up(offset.max(layout::HEADER_BYTES), 4096)))
+}
+
+fn check_magic(name: &str, h: &Header) -> Result<(), SegmentError> {
+    if h.magic != layout::MAGIC || h.version != layout::VERSION {
+        return Err(SegmentError::Invalid {
+            name: name.into(),
+            what: format!(
+                "magic {:#x} version {} (expected {:#x} version {})",
+                h.magic,
+                h.version,
+                layout::MAGIC,
+                layout::VERSION
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Zeroed private memory (pages are only backed once touched, as with a segment).
+fn map_private(len: usize) -> Result<NonNull<u8>, nix::Error> {
+    let nz = NonZeroUsize::new(len).ok_or(nix::Error::EINVAL)?;
+    // SAFETY: a fresh anonymous mapping; no Rust references alias it yet.
+    let p = unsafe { mmap_anonymous(None, nz, ProtFlags::PROT_READ | ProtFlags::PROT_WRITE, MapFlags::MAP_PRIVATE)? };
+    Ok(p.cast())
 }
 
 fn map(fd: &std::os::fd::OwnedFd, len: usize) -> Result<NonNull<u8>, nix::Error> {
