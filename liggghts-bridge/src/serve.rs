@@ -57,7 +57,7 @@ impl Server {
             Err(e) => {
                 if !matches!(e, BridgeError::Link(_)) {
                     seg.set_message(&e.to_string());
-                    let _ = link.send(Message { kind: Kind::Error as u32, status: e.code(), value: 0 });
+                    let _ = link.send_turn(Message { kind: Kind::Error as u32, status: e.code(), value: 0 }, seg);
                 }
                 Err(e)
             }
@@ -83,9 +83,9 @@ impl Server {
         self.clumps = Clumps::attach(lmp, seg)?;
         let n = self.publish(lmp, seg)?;
         seg.header_mut().dt = lmp.dt()?;
-        link.send(Message::new(Kind::Hello, n as u64))?;
+        link.send_turn(Message::new(Kind::Hello, n as u64), seg)?;
         loop {
-            let msg = link.recv(WAIT, None)?;
+            let msg = link.recv_turn(WAIT, None, seg)?;
             match msg.kind() {
                 Some(Kind::Step) => {
                     let substeps = seg.header().substeps;
@@ -101,7 +101,7 @@ impl Server {
                     lmp.command(&cmd)?;
                     self.set_up = true;
                     let n = self.publish(lmp, seg)?;
-                    link.send(Message::new(Kind::Done, n as u64))?;
+                    link.send_turn(Message::new(Kind::Done, n as u64), seg)?;
                 }
                 Some(Kind::Execute) => {
                     // CFDEM's liggghtsCommands (write_restart, ...): the text is in the header.
@@ -114,7 +114,7 @@ impl Server {
                     // interval runs its setup rather than folding new inputs into a stale f.
                     self.set_up = false;
                     let n = self.publish(lmp, seg)?;
-                    link.send(Message::new(Kind::Done, n as u64))?;
+                    link.send_turn(Message::new(Kind::Done, n as u64), seg)?;
                 }
                 Some(Kind::Stop) => return Ok(()),
                 _ => {

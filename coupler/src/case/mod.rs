@@ -137,6 +137,12 @@ impl Case {
                 "the self-induced velocity correction is for free spheres; a case with [clumps] must use \"off\"",
             ));
         }
+        for (fluid, key) in [(true, "coupling.transport.fluid"), (false, "coupling.transport.dem")] {
+            if let Err(what) = s.coupling.transport.for_peer(fluid) {
+                let key = if matches!(s.coupling.transport, TransportSpec::Both(_)) { "coupling.transport" } else { key };
+                return Err(self.invalid(key, what));
+            }
+        }
         let vf = &s.void_fraction;
         if !(vf.min > 0.0 && vf.min < 1.0) {
             return Err(self.invalid("void_fraction.min", format!("expected a lower bound in (0, 1), got {}", vf.min)));

@@ -353,6 +353,69 @@ pub struct CouplingSpec {
     /// values (the bed laws are written for them). Not with clumps.
     #[serde(default)]
     pub self_induced: SelfInduced,
+    /// How the peers reach the coupler: "shm" (shared memory, the default: peers on this host),
+    /// "tcp" (the same layout over TCP on loopback, an ephemeral port) or "tcp://HOST:PORT" (the
+    /// address to listen on, e.g. "tcp://0.0.0.0:5000" for peers on other hosts); for both peers,
+    /// or per peer as `{ fluid = "...", dem = "..." }` (an absent peer uses "shm").
+    #[serde(default, skip_serializing_if = "TransportSpec::is_default")]
+    pub transport: TransportSpec,
+}
+
+/// `coupling.transport`: one channel kind for both peers or one per peer.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(untagged)]
+pub enum TransportSpec {
+    Both(String),
+    PerPeer {
+        #[serde(default = "default_transport")]
+        fluid: String,
+        #[serde(default = "default_transport")]
+        dem: String,
+    },
+}
+
+fn default_transport() -> String {
+    "shm".into()
+}
+
+impl Default for TransportSpec {
+    fn default() -> Self {
+        TransportSpec::Both(default_transport())
+    }
+}
+
+/// What one peer's channel is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Transport {
+    Shm,
+    /// Listen on this `host:port`.
+    Tcp(String),
+}
+
+impl TransportSpec {
+    fn is_default(&self) -> bool {
+        *self == TransportSpec::default()
+    }
+
+    fn text(&self, fluid: bool) -> &str {
+        match self {
+            TransportSpec::Both(t) => t,
+            TransportSpec::PerPeer { fluid: f, dem } => if fluid { f } else { dem },
+        }
+    }
+
+    /// The fluid's (`fluid` true) or the DEM's channel, or what is wrong with its value.
+    pub fn for_peer(&self, fluid: bool) -> Result<Transport, String> {
+        let t = self.text(fluid);
+        match t {
+            "shm" => Ok(Transport::Shm),
+            "tcp" => Ok(Transport::Tcp("127.0.0.1:0".into())),
+            _ => match t.strip_prefix("tcp://") {
+                Some(addr) if addr.rsplit_once(':').is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok()) => Ok(Transport::Tcp(addr.into())),
+                _ => Err(format!("expected \"shm\", \"tcp\" or \"tcp://HOST:PORT\" (PORT a number up to 65535, 0 = any), got \"{t}\"")),
+            },
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]

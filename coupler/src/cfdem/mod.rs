@@ -486,6 +486,7 @@ pub fn import(dir: &Path) -> Result<Imported, ImportError> {
             on_particle_loss: ParticleLossPolicy::Warn,
             scheme: Default::default(),
             self_induced: Default::default(),
+            transport: Default::default(),
         },
         void_fraction: vf,
         forces,

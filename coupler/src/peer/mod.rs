@@ -12,6 +12,6 @@ mod shm_names;
 pub use error::PeerError;
 pub use hang::HangPolicy;
 pub(crate) use error::log_tail as log_tail_of;
-pub use process::{Peer, PeerSpec};
+pub use process::{Peer, PeerSpec, Rendezvous};
 pub use ranks::DemRanks;
 pub use shm_names::{remove_stale_segments, unique_segment_name};

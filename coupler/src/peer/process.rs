@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
-use tandem_channel::{rank_name, Kind, Link, LinkError, Listener, Message, Segment, ENV_CHANNEL_FD, ENV_CHANNEL_SOCKET, ENV_SHM};
+use tandem_channel::{rank_name, Kind, Link, LinkError, Listener, Message, Segment, TcpRendezvous, ENV_CHANNEL_FD, ENV_CHANNEL_SOCKET, ENV_CHANNEL_TCP, ENV_SHM};
 
 const TAIL_LINES: usize = 15;
 /// How long a peer that closed its channel gets to finish exiting before it is killed.
@@ -25,6 +25,17 @@ pub struct PeerSpec {
     pub env: Vec<(String, String)>,
     /// stdout and stderr of the peer go here.
     pub log: PathBuf,
+}
+
+/// Where the ranks of a peer find their channels.
+pub enum Rendezvous {
+    /// Rank r opens the segment `rank_name(shm_base, r)` and connects to the abstract socket
+    /// `rank_name(socket, r)`.
+    Unix { shm_base: String, socket: String },
+    /// Every rank connects to this listener and names its rank; each side keeps a private copy
+    /// of the rank's segment (tandem_channel::tcp). `key` is the case key that chose it, for
+    /// the messages.
+    Tcp { listener: TcpRendezvous, key: &'static str },
 }
 
 pub struct Peer {
@@ -57,52 +68,54 @@ impl Peer {
         Ok(Peer { label: spec.label.clone(), seg, child: Some(child), link, log: spec.log.clone(), hang, last_status: 0, step_started: None })
     }
 
-    /// Starts a launcher (mpirun) whose rank r attaches to `segs[r]` and connects to the
-    /// abstract socket `rank_name(socket, r)`; returns one peer per rank, rank 0 holding the
-    /// launcher. Waits for every rank to connect (a launcher that exits first ends the wait).
-    pub fn spawn_ranks(spec: &PeerSpec, segs: Vec<Segment>, shm_base: &str, socket: &str, hang: HangPolicy, startup: Duration, interrupt: Option<&AtomicBool>) -> Result<Vec<Peer>, PeerError> {
+    /// Starts a launcher (mpirun, or the peer itself for one rank over TCP) whose rank r
+    /// reaches `segs[r]` through `rendezvous`; returns one peer per rank, rank 0 holding the
+    /// process. Waits for every rank to connect (a launcher that exits first ends the wait).
+    pub fn spawn_ranks(spec: &PeerSpec, segs: Vec<Segment>, rendezvous: Rendezvous, hang: HangPolicy, startup: Duration, interrupt: Option<&AtomicBool>) -> Result<Vec<Peer>, PeerError> {
         let spawn_err = |source| PeerError::Spawn { label: spec.label.clone(), program: spec.program.clone(), source };
         let link_err = |e: LinkError| spawn_err(std::io::Error::other(e.to_string()));
-        let listeners: Vec<Listener> = (0..segs.len()).map(|r| Listener::bind(&rank_name(socket, r))).collect::<Result<_, _>>().map_err(link_err)?;
-        let mut cmd = command(spec, &[(ENV_SHM, shm_base), (ENV_CHANNEL_SOCKET, socket)], None).map_err(spawn_err)?;
-        let mut child = cmd.spawn().map_err(spawn_err)?;
         let n = segs.len();
-        let mut links = Vec::with_capacity(n);
-        for (r, listener) in listeners.iter().enumerate() {
+        let rank_label = |r: usize| if n == 1 { spec.label.clone() } else { format!("{}, MPI rank {r} of {n}", spec.label) };
+        let listeners: Vec<Listener> = match &rendezvous {
+            Rendezvous::Unix { socket, .. } => (0..n).map(|r| Listener::bind(&rank_name(socket, r))).collect::<Result<_, _>>().map_err(link_err)?,
+            Rendezvous::Tcp { .. } => vec![],
+        };
+        let vars: Vec<(&str, &str)> = match &rendezvous {
+            Rendezvous::Unix { shm_base, socket } => vec![(ENV_SHM, shm_base), (ENV_CHANNEL_SOCKET, socket)],
+            Rendezvous::Tcp { listener, .. } => vec![(ENV_CHANNEL_TCP, listener.address())],
+        };
+        let mut cmd = command(spec, &vars, None).map_err(spawn_err)?;
+        let mut child = cmd.spawn().map_err(spawn_err)?;
+        let mut links: Vec<Option<Link>> = (0..n).map(|_| None).collect();
+        let deadline = Instant::now() + startup;
+        for r in 0..n {
             let mut alive = || matches!(child.try_wait(), Ok(None));
-            match listener.accept_within(startup, interrupt, &mut alive) {
-                Ok(link) => links.push(link),
+            let left = deadline.saturating_duration_since(Instant::now());
+            let got = match &rendezvous {
+                Rendezvous::Unix { .. } => listeners[r].accept_within(startup, interrupt, &mut alive).map(|l| (r, l)),
+                Rendezvous::Tcp { listener, .. } => listener.accept_within(left, interrupt, &mut alive).and_then(|(rank, mut link)| match links.get(rank) {
+                    Some(None) => link.offer_segment(&segs[rank]).map(|()| (rank, link)),
+                    _ => Err(LinkError::Tcp(format!("a peer connected as rank {rank}, which is out of 0..{n} or connected already"))),
+                }),
+            };
+            match got {
+                Ok((rank, link)) => links[rank] = Some(link),
                 Err(e) => {
-                    // Reap (or kill) the launcher before saying why: nothing outlives the error.
-                    let label = format!("{}, MPI rank {r} of {n}", spec.label);
-                    let end = Instant::now() + EXIT_GRACE;
-                    let status = loop {
-                        match child.try_wait() {
-                            Ok(Some(st)) => break Some(st),
-                            Ok(None) if Instant::now() < end && matches!(e, LinkError::PeerClosed) => std::thread::sleep(Duration::from_millis(10)),
-                            _ => break None,
-                        }
+                    let via = match &rendezvous {
+                        Rendezvous::Unix { .. } => String::new(),
+                        Rendezvous::Tcp { listener, key } => format!(" (over TCP to {}, {key})", listener.address()),
                     };
-                    if status.is_none() {
-                        // SAFETY: plain kill(2) on the not yet reaped child's process group.
-                        unsafe { libc::kill(-(child.id() as i32), libc::SIGKILL) };
-                        let _ = child.kill();
-                        let _ = child.wait();
-                    }
-                    return Err(match (e, status) {
-                        (LinkError::Interrupted, _) => PeerError::Interrupted,
-                        (LinkError::PeerClosed, Some(st)) => PeerError::Died { label, status: format!("{st} before its channel was connected"), log: spec.log.clone(), tail: log_tail(&spec.log, TAIL_LINES) },
-                        (other, _) => PeerError::Protocol { label, what: format!("did not connect its channel: {other}") },
-                    });
+                    let label = rank_label(links.iter().position(Option::is_none).unwrap_or(r));
+                    return Err(launch_failed(&mut child, e, label, &via, &spec.log));
                 }
             }
         }
         let mut child = Some(child);
         let peers = segs
             .into_iter()
-            .zip(links)
+            .zip(links.into_iter().flatten())
             .enumerate()
-            .map(|(r, (seg, link))| Peer { label: format!("{}, MPI rank {r} of {n}", spec.label), seg, child: child.take(), link, log: spec.log.clone(), hang: hang.clone(), last_status: 0, step_started: None })
+            .map(|(r, (seg, link))| Peer { label: rank_label(r), seg, child: child.take(), link, log: spec.log.clone(), hang: hang.clone(), last_status: 0, step_started: None })
             .collect();
         Ok(peers)
     }
@@ -117,7 +130,7 @@ impl Peer {
     }
 
     pub fn send(&mut self, msg: Message) -> Result<(), PeerError> {
-        match self.link.send(msg) {
+        match self.link.send_turn(msg, &self.seg) {
             Ok(()) => Ok(()),
             Err(LinkError::PeerClosed) => Err(self.died()),
             Err(e) => Err(PeerError::Protocol { label: self.label.clone(), what: e.to_string() }),
@@ -132,7 +145,7 @@ impl Peer {
 
     /// As [`Peer::expect`] with its own deadline (start-up may take much longer than a step).
     pub fn expect_within(&mut self, kind: Kind, timeout: Duration, interrupt: Option<&AtomicBool>) -> Result<Message, PeerError> {
-        match self.link.recv(timeout, interrupt) {
+        match self.link.recv_turn(timeout, interrupt, &mut self.seg) {
             Ok(m) if m.kind() == Some(kind) => Ok(m),
             Ok(m) if m.kind() == Some(Kind::Error) => {
                 let message = self.seg.message();
@@ -292,6 +305,30 @@ impl Peer {
 
     pub fn pid(&self) -> Option<u32> {
         self.child.as_ref().map(|c| c.id())
+    }
+}
+
+/// A launcher whose rank did not connect: reaped (or killed) before saying why, so nothing
+/// outlives the error.
+fn launch_failed(child: &mut Child, e: LinkError, label: String, via: &str, log: &std::path::Path) -> PeerError {
+    let end = Instant::now() + EXIT_GRACE;
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(st)) => break Some(st),
+            Ok(None) if Instant::now() < end && matches!(e, LinkError::PeerClosed) => std::thread::sleep(Duration::from_millis(10)),
+            _ => break None,
+        }
+    };
+    if status.is_none() {
+        // SAFETY: plain kill(2) on the not yet reaped child's process group.
+        unsafe { libc::kill(-(child.id() as i32), libc::SIGKILL) };
+        let _ = child.kill();
+        let _ = child.wait();
+    }
+    match (e, status) {
+        (LinkError::Interrupted, _) => PeerError::Interrupted,
+        (LinkError::PeerClosed, Some(st)) => PeerError::Died { label, status: format!("{st} before its channel was connected{via}"), log: log.into(), tail: log_tail(log, TAIL_LINES) },
+        (other, _) => PeerError::Protocol { label, what: format!("did not connect its channel{via}: {other}") },
     }
 }
 

@@ -8,6 +8,7 @@
 //! (`accounting`), the heartbeat (`heartbeat`) and the resume states (`resume`).
 
 mod accounting;
+mod channels;
 mod dem_init;
 pub mod dem_ranks;
 mod dem_resume_script;
@@ -257,8 +258,9 @@ fn drive(
     // An effect not asked for costs nothing: without a force that needs the fluid, OpenFOAM is
     // not started at all and the coupling step is interval * dt_DEM.
     let needs_fluid = coupling.needs_fluid();
-    let fluid_seg = if needs_fluid {
-        Some(Segment::create(&peer::unique_segment_name("fluid"), PeerKind::Fluid, n_cells, &fluid_arrays).map_err(|e| RunError::Channel(e.to_string()))?)
+    let (fluid_channel, dem_channel) = (channels::Channel::of(case, PeerKind::Fluid)?, channels::Channel::of(case, PeerKind::Dem)?);
+    let mut fluid_seg = if needs_fluid {
+        Some(fluid_channel.segment(&peer::unique_segment_name("fluid"), PeerKind::Fluid, n_cells, &fluid_arrays)?)
     } else {
         None
     };
@@ -268,7 +270,7 @@ fn drive(
     let dem_segs: Vec<Segment> = (0..ranks)
         .map(|r| {
             let name = if ranks == 1 { dem_base.clone() } else { tandem_channel::rank_name(&dem_base, r) };
-            Segment::create(&name, PeerKind::Dem, spec.dem.max_spheres, &dem_arrays).map_err(|e| RunError::Channel(e.to_string()))
+            dem_channel.segment(&name, PeerKind::Dem, spec.dem.max_spheres, &dem_arrays)
         })
         .collect::<Result<_, _>>()?;
 
@@ -305,12 +307,10 @@ fn drive(
     if let (Some(init), None) = (&spec.dem.init_script, resume) {
         dem_init::run_init_script(&dem_spec, &dir.dem.join(init.file_name().unwrap_or_default()), &dir.root)?;
     }
-    let mut fluid = match fluid_seg {
-        Some(seg) => Some(Peer::spawn(&fluid_spec, seg, hang.clone())?),
-        None => None,
-    };
-    if let Some(fluid) = fluid.as_mut() {
-        let h = fluid.seg.header_mut();
+    // Written before the start: the solver reads them while it sets up (over TCP it gets the
+    // header once, when it connects).
+    if let Some(seg) = fluid_seg.as_mut() {
+        let h = seg.header_mut();
         h.rho = spec.fluid.rho;
         h.substeps = 1;
         h.flags = match spec.coupling.model_type {
@@ -323,13 +323,17 @@ fn drive(
         } | if spec.coupling.solve_flow { 0 } else { flags::NO_FLOW_SOLVE }
             | if resume.is_some() { flags::RESUMED } else { 0 };
     }
+    let mut fluid = match fluid_seg {
+        Some(seg) => Some(fluid_channel.spawn(case, &fluid_spec, seg, hang.clone(), startup, interrupt)?),
+        None => None,
+    };
     let mut dem = if ranks == 1 {
-        DemRanks::new(dem_spec.label.clone(), vec![Peer::spawn(&dem_spec, dem_segs.into_iter().next().ok_or_else(|| RunError::Channel("no DEM segment".into()))?, hang)?])
+        let seg = dem_segs.into_iter().next().ok_or_else(|| RunError::Channel("no DEM segment".into()))?;
+        DemRanks::new(dem_spec.label.clone(), vec![dem_channel.spawn(case, &dem_spec, seg, hang, startup, interrupt)?])
     } else {
         let mpirun = dem_ranks::find_mpirun()?;
         let ranked = PeerSpec { args: dem_ranks::mpirun_args(ranks, &dem_spec.program, &dem_spec.args), program: mpirun, ..dem_spec.clone() };
-        let socket = peer::unique_segment_name("demsock");
-        DemRanks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, &dem_base, &socket, hang, startup, interrupt)?)
+        DemRanks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, dem_channel.rendezvous(case, &dem_base)?, hang, startup, interrupt)?)
     };
     dem.set_substeps(spec.coupling.interval);
 
