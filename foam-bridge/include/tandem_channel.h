@@ -20,6 +20,11 @@ constexpr std::size_t FIXED_FIELD_BYTES = 104;
 
 constexpr const char* ENV_SHM = "TANDEM_SHM";
 constexpr const char* ENV_CHANNEL_FD = "TANDEM_CHANNEL_FD";
+// host:port of the coupler for a peer reaching it over TCP (channel/src/tcp.rs): the peer sends
+// an attach record (MAGIC, VERSION, rank: u64, u32, u32), receives a frame of its segment (the
+// header, then the rows in use of every TO_PEER array) into private memory, and from then on
+// every message is followed by a frame of the sender's arrays.
+constexpr const char* ENV_CHANNEL_TCP = "TANDEM_CHANNEL_TCP";
 
 enum PeerKind : std::uint32_t { PEER_FLUID = 1, PEER_DEM = 2 };
 enum ElemType : std::uint32_t { ELEM_F64 = 1, ELEM_I32 = 2 };
