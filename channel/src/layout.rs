@@ -334,6 +334,34 @@ impl Message {
     }
 }
 
+/// The header fields (byte offset, length) each side writes while the channel runs, by the
+/// direction of the arrays it writes. Over TCP a frame carries the whole header, but the receiver
+/// takes only the sender's fields: its own may be newer than the sender's copy of them (e.g.
+/// `substeps`, set after the rank attached). `message` is either side's (the coupler's command
+/// with EXECUTE, the peer's error with ERROR).
+pub fn header_fields_written(writer: Direction) -> &'static [(usize, usize)] {
+    use std::mem::offset_of;
+    const COUPLER: [(usize, usize); 5] = [
+        (offset_of!(Header, step), 8),
+        (offset_of!(Header, substeps), 8),
+        (offset_of!(Header, rho), 8),
+        (offset_of!(Header, flags), 4),
+        (offset_of!(Header, message), MESSAGE_BYTES),
+    ];
+    const PEER: [(usize, usize); 6] = [
+        (offset_of!(Header, count), 8),
+        (offset_of!(Header, clump_count), 8),
+        (offset_of!(Header, time), 8),
+        (offset_of!(Header, dt), 8),
+        (offset_of!(Header, peer_copy_seconds), 8),
+        (offset_of!(Header, message), MESSAGE_BYTES),
+    ];
+    match writer {
+        Direction::ToPeer => &COUPLER,
+        Direction::FromPeer => &PEER,
+    }
+}
+
 /// Byte offsets of every header field, for the layout agreement test and the C++ mirror.
 pub fn header_offsets() -> Vec<(&'static str, usize)> {
     use std::mem::offset_of;

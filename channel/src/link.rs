@@ -44,6 +44,8 @@ pub enum LinkError {
 
 pub struct Link {
     pub(crate) stream: Stream,
+    /// Seconds spent sending and receiving frames (TCP only): the transport's share of a turn.
+    frame_seconds: f64,
 }
 
 pub(crate) enum Stream {
@@ -117,7 +119,7 @@ impl Listener {
             match self.listener.accept() {
                 Ok((stream, _)) => {
                     stream.set_nonblocking(false)?;
-                    return Ok(Link { stream: Stream::Unix(stream) });
+                    return Ok(Link::new(Stream::Unix(stream)));
                 }
                 Err(e) if e.kind() == ErrorKind::WouldBlock || e.kind() == ErrorKind::Interrupted => {}
                 Err(e) => return Err(e.into()),
@@ -137,10 +139,20 @@ impl Listener {
 }
 
 impl Link {
+    pub(crate) fn new(stream: Stream) -> Link {
+        Link { stream, frame_seconds: 0.0 }
+    }
+
+    /// Cumulative seconds this side spent streaming frames (0 over shared memory), so that the
+    /// coupler can book the transport as exchange rather than as the peer's solver time.
+    pub fn frame_seconds(&self) -> f64 {
+        self.frame_seconds
+    }
+
     /// A connected pair: the coupler keeps one end and hands the other to a child.
     pub fn pair() -> Result<(Link, OwnedFd), LinkError> {
         let (a, b) = UnixStream::pair()?;
-        Ok((Link { stream: Stream::Unix(a) }, OwnedFd::from(b)))
+        Ok((Link::new(Stream::Unix(a)), OwnedFd::from(b)))
     }
 
     /// The peer side: the descriptor number is taken from [`ENV_CHANNEL_FD`].
@@ -160,7 +172,7 @@ impl Link {
         // Keep it out of anything this peer may exec in turn.
         // SAFETY: plain fcntl on our own descriptor.
         unsafe { libc::fcntl(fd, libc::F_SETFD, libc::FD_CLOEXEC) };
-        Ok(Link { stream: Stream::Unix(stream) })
+        Ok(Link::new(Stream::Unix(stream)))
     }
 
     /// The peer side under mpirun: connects to the abstract socket of `rank`, named from
@@ -170,7 +182,7 @@ impl Link {
         let base = std::env::var(ENV_CHANNEL_SOCKET).map_err(|_| LinkError::Env { var: ENV_CHANNEL_SOCKET, what: "not set".into() })?;
         let addr = std::os::unix::net::SocketAddr::from_abstract_name(rank_name(&base, rank).as_bytes())?;
         let stream = UnixStream::connect_addr(&addr)?;
-        Ok(Link { stream: Stream::Unix(stream) })
+        Ok(Link::new(Stream::Unix(stream)))
     }
 
     pub fn raw_fd(&self) -> RawFd {
@@ -196,7 +208,9 @@ impl Link {
     pub fn send_turn(&mut self, msg: Message, seg: &Segment) -> Result<(), LinkError> {
         self.send_message(msg)?;
         if let Stream::Tcp { writes, .. } = self.stream {
+            let t0 = Instant::now();
             crate::tcp::write_frame(self, seg, writes)?;
+            self.frame_seconds += t0.elapsed().as_secs_f64();
         }
         Ok(())
     }
@@ -236,7 +250,9 @@ impl Link {
                 Direction::ToPeer => Direction::FromPeer,
                 Direction::FromPeer => Direction::ToPeer,
             };
+            let t0 = Instant::now();
             crate::tcp::read_frame(self, seg, theirs, deadline, timeout, interrupt)?;
+            self.frame_seconds += t0.elapsed().as_secs_f64();
         }
         Ok(msg)
     }
@@ -316,7 +332,7 @@ mod tests {
     #[test]
     fn message_roundtrip() {
         let (mut a, b) = Link::pair().unwrap();
-        let mut b = Link { stream: Stream::Unix(UnixStream::from(b)) };
+        let mut b = Link::new(Stream::Unix(UnixStream::from(b)));
         b.send(Message { kind: Kind::Done as u32, status: -3, value: 1 << 40 }).unwrap();
         let m = a.recv(Duration::from_secs(1), None).unwrap();
         assert_eq!(m.kind(), Some(Kind::Done));

@@ -7,8 +7,9 @@
 //! rank's segment, from which the peer builds its copy. A frame is the 4096-byte header followed
 //! by the rows in use (`count`, or `clump_count` for per-clump arrays) of every array the sender
 //! writes, in descriptor order. From then on every message (HELLO, STEP, DONE, ...) is followed
-//! by a frame of the sender's side, so the receiver's copy holds exactly what a shared segment
-//! would show it at that turn. Bytes are the host's (as in shared memory): the attach record's
+//! by a frame of the sender's side; the receiver takes from it the header fields the sender
+//! writes ([`layout::header_fields_written`]) and the rows, so its copy holds what a shared
+//! segment would show it at that turn. Bytes are the host's (as in shared memory): the attach record's
 //! magic refuses a peer of the other endianness.
 
 use crate::layout::{self, Direction, Header, HEADER_BYTES};
@@ -58,7 +59,7 @@ impl TcpRendezvous {
                 Ok((stream, from)) => {
                     stream.set_nonblocking(false)?;
                     tune(&stream)?;
-                    let mut link = Link { stream: Stream::Tcp { stream, writes: Direction::ToPeer } };
+                    let mut link = Link::new(Stream::Tcp { stream, writes: Direction::ToPeer });
                     let mut rec = [0u8; ATTACH_BYTES];
                     link.read_exact_by(&mut rec, deadline, timeout, interrupt)?;
                     let (magic, version, rank) = parse_attach(&rec);
@@ -114,7 +115,7 @@ impl Link {
             LinkError::Tcp(format!("cannot connect to {address}: {}", last.map_or("no address".to_string(), |e| e.to_string())))
         })?;
         tune(&stream)?;
-        let mut link = Link { stream: Stream::Tcp { stream, writes: Direction::FromPeer } };
+        let mut link = Link::new(Stream::Tcp { stream, writes: Direction::FromPeer });
         let rank = u32::try_from(rank).map_err(|_| LinkError::Tcp(format!("rank {rank} out of range")))?;
         let mut rec = [0u8; ATTACH_BYTES];
         rec[0..8].copy_from_slice(&layout::MAGIC.to_ne_bytes());
@@ -162,7 +163,9 @@ pub(crate) fn read_frame(link: &mut Link, seg: &mut Segment, writer: Direction, 
     if header[..fixed] != ours[..fixed] || header[table.clone()] != ours[table] {
         return Err(LinkError::Tcp("a frame changed the segment's layout".into()));
     }
-    seg.bytes_mut(0, HEADER_BYTES).copy_from_slice(&header);
+    for &(offset, len) in layout::header_fields_written(writer) {
+        seg.bytes_mut(offset, len).copy_from_slice(&header[offset..offset + len]);
+    }
     read_rows(link, seg, writer, deadline, timeout, interrupt)
 }
 
@@ -236,13 +239,17 @@ mod tests {
             let m = link.recv_turn(Duration::from_secs(5), None, &mut seg).unwrap();
             assert_eq!(m.kind(), Some(Kind::Step));
             assert_eq!(seg.header().step, 42);
+            assert_eq!(seg.header().substeps, 8);
             assert_eq!(seg.f64s(ArrayId::Force).unwrap()[8], 9.0);
         });
         let (rank, mut link) = rv.accept_within(Duration::from_secs(5), None, &mut || true).unwrap();
         assert_eq!(rank, 3);
         link.offer_segment(&ours).unwrap();
+        // Written after the offer: the peer's HELLO frame holds the old value, which must not win.
+        ours.header_mut().substeps = 8;
         let m = link.recv_turn(Duration::from_secs(5), None, &mut ours).unwrap();
         assert_eq!((m.kind(), m.value), (Some(Kind::Hello), 3));
+        assert_eq!(ours.header().substeps, 8, "the coupler's own field was overwritten by the peer's copy");
         assert_eq!(ours.header().count, 3);
         assert_eq!(&ours.f64s(ArrayId::X).unwrap()[..9], &[0.5; 9]);
         assert_eq!(ours.f64s(ArrayId::X).unwrap()[9], 0.0, "row 3 is beyond count: not sent");

@@ -141,7 +141,17 @@ class FluidChannel
         {
             die("a frame from the coupler changed the segment's layout");
         }
-        std::memcpy(h_, &next, sizeof next);
+        // Only the fields the coupler writes (layout.rs header_fields_written): ours may be newer
+        // than its copy of them.
+        const std::size_t couplerFields[][2] =
+        {
+            {offsetof(Header, step), 8}, {offsetof(Header, substeps), 8}, {offsetof(Header, rho), 8},
+            {offsetof(Header, flags), 4}, {offsetof(Header, message), MESSAGE_BYTES}
+        };
+        for (const auto& f : couplerFields)
+        {
+            std::memcpy(reinterpret_cast<char*>(h_) + f[0], reinterpret_cast<char*>(&next) + f[0], f[1]);
+        }
         readRows(TO_PEER);
     }
 

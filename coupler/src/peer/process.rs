@@ -120,6 +120,13 @@ impl Peer {
         Ok(peers)
     }
 
+    /// Cumulative seconds of this peer's turns that were copying, not solving: the peer's own
+    /// copies to and from its segment (header.peer_copy_seconds) plus, over TCP, our streaming
+    /// of the frames.
+    pub fn exchange_seconds(&self) -> f64 {
+        self.seg.header().peer_copy_seconds + self.link.frame_seconds()
+    }
+
     /// Whether this peer holds the process (a rank other than 0 of an MPI peer does not).
     pub fn holds_process(&self) -> bool {
         self.child.is_some()

@@ -72,9 +72,10 @@ impl DemRanks {
         }
     }
 
-    /// The bridges' cumulative copy time: the ranks copy at the same time, so the slowest.
+    /// The bridges' cumulative copy time (and over TCP the streaming, [`Peer::exchange_seconds`]):
+    /// the ranks copy at the same time, so the slowest.
     pub fn peer_copy_seconds(&self) -> f64 {
-        self.peers.iter().map(|p| p.seg.header().peer_copy_seconds).fold(0.0, f64::max)
+        self.peers.iter().map(Peer::exchange_seconds).fold(0.0, f64::max)
     }
 
     /// Drops the segment names (after HELLO: from then on a crash cannot leave one behind).

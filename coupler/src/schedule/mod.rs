@@ -595,7 +595,7 @@ fn step_fluid(
     let label = FLUID_LABEL;
     finite::check(&fluid.seg, Writer::Tandem, n_cells, label, input_time, cell_name)?;
     timed(&mut timers.cfd, || fluid.step(k, interrupt))?;
-    rebook_peer_copy(&mut timers.cfd, &mut timers.exchange, copy_seconds, fluid.seg.header().peer_copy_seconds);
+    rebook_peer_copy(&mut timers.cfd, &mut timers.exchange, copy_seconds, fluid.exchange_seconds());
     timed(&mut timers.exchange, || state.read_from(&fluid.seg, n_cells));
     let time = fluid.seg.header().time;
     finite::check(&fluid.seg, Writer::Peer, n_cells, label, time, cell_name)?;
