@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! The C++ mirror (foam-bridge/include/tandem_channel.h) must agree with layout.rs: sizes,
 //! field offsets, magic, version, array ids and array shapes (components, element type,
-//! direction), as compiled by the same g++ that builds the solver.
+//! direction), and the header fields each side writes (taken from TCP frames), as compiled by the
+//! same g++ that builds the solver.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -34,6 +35,8 @@ fn cpp_report() -> BTreeMap<String, u64> {
     src += "for (const ArrayShape& a : ARRAY_SHAPES) std::printf(\"shape.%u %u\\n\", (unsigned)a.id, \
             (unsigned)(a.ncomp * 100 + a.elem * 10 + a.direction));\n";
     src += "std::printf(\"shapes %zu\\n\", sizeof(ARRAY_SHAPES) / sizeof(ARRAY_SHAPES[0]));\n";
+    src += "for (const FieldSpan& f : COUPLER_FIELDS) std::printf(\"fields.coupler.%zu %zu\\n\", f.offset, f.bytes);\n";
+    src += "for (const FieldSpan& f : PEER_FIELDS) std::printf(\"fields.peer.%zu %zu\\n\", f.offset, f.bytes);\n";
     src += "return 0; }\n";
     let cpp = dir.join("layout.cpp");
     std::fs::write(&cpp, src).unwrap();
@@ -100,5 +103,10 @@ fn layout_matches_cpp() {
         expected.insert(format!("shape.{}", id as u32), (ncomp * 100 + elem as u32 * 10 + dir as u32) as u64);
     }
     expected.insert("shapes".into(), ArrayId::ALL.len() as u64);
+    for (side, dir) in [("coupler", layout::Direction::ToPeer), ("peer", layout::Direction::FromPeer)] {
+        for &(offset, bytes) in layout::header_fields_written(dir) {
+            expected.insert(format!("fields.{side}.{offset}"), bytes as u64);
+        }
+    }
     assert_eq!(cpp, expected, "C++ header and layout.rs disagree");
 }

@@ -172,6 +172,27 @@ struct Message
     std::uint64_t value;
 };
 
+// Header fields each side writes while the channel runs (layout.rs header_fields_written):
+// over TCP a frame carries the whole header, but the receiver takes only the sender's fields.
+struct FieldSpan
+{
+    std::size_t offset;
+    std::size_t bytes;
+};
+
+constexpr FieldSpan COUPLER_FIELDS[] =
+{
+    {offsetof(Header, step), 8}, {offsetof(Header, substeps), 8}, {offsetof(Header, rho), 8},
+    {offsetof(Header, flags), 4}, {offsetof(Header, message), MESSAGE_BYTES}
+};
+
+constexpr FieldSpan PEER_FIELDS[] =
+{
+    {offsetof(Header, count), 8}, {offsetof(Header, clump_count), 8}, {offsetof(Header, time), 8},
+    {offsetof(Header, dt), 8}, {offsetof(Header, peer_copy_seconds), 8},
+    {offsetof(Header, message), MESSAGE_BYTES}
+};
+
 static_assert(sizeof(ArrayDesc) == 32, "ArrayDesc layout");
 static_assert(sizeof(Header) == HEADER_BYTES, "Header layout");
 static_assert(sizeof(Message) == 16, "Message layout");

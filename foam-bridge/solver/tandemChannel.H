@@ -141,16 +141,10 @@ class FluidChannel
         {
             die("a frame from the coupler changed the segment's layout");
         }
-        // Only the fields the coupler writes (layout.rs header_fields_written): ours may be newer
-        // than its copy of them.
-        const std::size_t couplerFields[][2] =
+        // Only the fields the coupler writes: ours may be newer than its copy of them.
+        for (const FieldSpan& f : COUPLER_FIELDS)
         {
-            {offsetof(Header, step), 8}, {offsetof(Header, substeps), 8}, {offsetof(Header, rho), 8},
-            {offsetof(Header, flags), 4}, {offsetof(Header, message), MESSAGE_BYTES}
-        };
-        for (const auto& f : couplerFields)
-        {
-            std::memcpy(reinterpret_cast<char*>(h_) + f[0], reinterpret_cast<char*>(&next) + f[0], f[1]);
+            std::memcpy(reinterpret_cast<char*>(h_) + f.offset, reinterpret_cast<char*>(&next) + f.offset, f.bytes);
         }
         readRows(TO_PEER);
     }

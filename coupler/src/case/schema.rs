@@ -576,4 +576,28 @@ mod tests {
         assert!(from_toml.x.is_infinite());
         assert!(serde_json::from_str::<Limit>(r#"{"x":"lots"}"#).is_err());
     }
+
+    /// `coupling.transport` as a string for both peers or a table per peer (an absent peer is
+    /// "shm"); "tcp" is loopback on an ephemeral port.
+    #[test]
+    fn transport_for_both_or_per_peer() {
+        use super::{Transport, TransportSpec};
+        #[derive(Deserialize)]
+        struct C {
+            #[serde(default)]
+            transport: TransportSpec,
+        }
+        let t = |s: &str| toml::from_str::<C>(s).unwrap().transport;
+        assert_eq!(t("").for_peer(true), Ok(Transport::Shm));
+        let both = t("transport = \"tcp\"");
+        assert_eq!(both.for_peer(true), Ok(Transport::Tcp("127.0.0.1:0".into())));
+        assert_eq!(both.for_peer(false), Ok(Transport::Tcp("127.0.0.1:0".into())));
+        let per = t("transport = { dem = \"tcp://0.0.0.0:5000\" }");
+        assert_eq!(per.for_peer(true), Ok(Transport::Shm));
+        assert_eq!(per.for_peer(false), Ok(Transport::Tcp("0.0.0.0:5000".into())));
+        for bad in ["tcp://host", "tcp://:5000", "tcp://h:99999", "udp"] {
+            let e = t(&format!("transport = \"{bad}\"")).for_peer(true).unwrap_err();
+            assert!(e.contains(bad) && e.contains("tcp://HOST:PORT"), "{e}");
+        }
+    }
 }
