@@ -114,27 +114,32 @@ impl Listener {
     /// Waits for the rank to connect; `alive` is asked between polls so that a launcher that
     /// died before connecting ends the wait (as EOF would) instead of running into `timeout`.
     pub fn accept_within(&self, timeout: Duration, interrupt: Option<&AtomicBool>, alive: &mut dyn FnMut() -> bool) -> Result<Link, LinkError> {
-        let deadline = Instant::now() + timeout;
-        loop {
-            match self.listener.accept() {
-                Ok((stream, _)) => {
-                    stream.set_nonblocking(false)?;
-                    return Ok(Link::new(Stream::Unix(stream)));
-                }
-                Err(e) if e.kind() == ErrorKind::WouldBlock || e.kind() == ErrorKind::Interrupted => {}
-                Err(e) => return Err(e.into()),
-            }
-            if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
-                return Err(LinkError::Interrupted);
-            }
-            if !alive() {
-                return Err(LinkError::PeerClosed);
-            }
-            if Instant::now() >= deadline {
-                return Err(LinkError::TimedOut(timeout));
-            }
-            std::thread::sleep(Duration::from_millis(5));
+        let stream = accept_polling(timeout, interrupt, alive, || self.listener.accept().map(|(s, _)| s))?;
+        stream.set_nonblocking(false)?;
+        Ok(Link::new(Stream::Unix(stream)))
+    }
+}
+
+/// Polls the non-blocking `accept` until it yields a connection, `interrupt` is set, `alive`
+/// says the launcher died, or `timeout` passes.
+pub(crate) fn accept_polling<T>(timeout: Duration, interrupt: Option<&AtomicBool>, alive: &mut dyn FnMut() -> bool, mut accept: impl FnMut() -> std::io::Result<T>) -> Result<T, LinkError> {
+    let deadline = Instant::now() + timeout;
+    loop {
+        match accept() {
+            Ok(t) => return Ok(t),
+            Err(e) if e.kind() == ErrorKind::WouldBlock || e.kind() == ErrorKind::Interrupted => {}
+            Err(e) => return Err(e.into()),
         }
+        if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            return Err(LinkError::Interrupted);
+        }
+        if !alive() {
+            return Err(LinkError::PeerClosed);
+        }
+        if Instant::now() >= deadline {
+            return Err(LinkError::TimedOut(timeout));
+        }
+        std::thread::sleep(Duration::from_millis(5));
     }
 }
 

@@ -15,10 +15,9 @@
 use crate::layout::{self, Direction, Header, HEADER_BYTES};
 use crate::link::{Link, LinkError, Stream};
 use crate::segment::Segment;
-use std::io::ErrorKind;
 use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
 use std::os::fd::AsRawFd;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 /// Environment variable holding `host:port` of the coupler's listener for a peer reaching it
@@ -54,38 +53,21 @@ impl TcpRendezvous {
     /// launcher that died before connecting ends the wait.
     pub fn accept_within(&self, timeout: Duration, interrupt: Option<&AtomicBool>, alive: &mut dyn FnMut() -> bool) -> Result<(usize, Link), LinkError> {
         let deadline = Instant::now() + timeout;
-        loop {
-            match self.listener.accept() {
-                Ok((stream, from)) => {
-                    stream.set_nonblocking(false)?;
-                    tune(&stream)?;
-                    let mut link = Link::new(Stream::Tcp { stream, writes: Direction::ToPeer });
-                    let mut rec = [0u8; ATTACH_BYTES];
-                    link.read_exact_by(&mut rec, deadline, timeout, interrupt)?;
-                    let (magic, version, rank) = parse_attach(&rec);
-                    if magic != layout::MAGIC || version != layout::VERSION {
-                        return Err(LinkError::Tcp(format!(
-                            "{from} sent magic {magic:#x} version {version}, expected {:#x} version {} (not a tandem peer, or another layout or byte order)",
-                            layout::MAGIC,
-                            layout::VERSION
-                        )));
-                    }
-                    return Ok((rank as usize, link));
-                }
-                Err(e) if e.kind() == ErrorKind::WouldBlock || e.kind() == ErrorKind::Interrupted => {}
-                Err(e) => return Err(e.into()),
-            }
-            if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
-                return Err(LinkError::Interrupted);
-            }
-            if !alive() {
-                return Err(LinkError::PeerClosed);
-            }
-            if Instant::now() >= deadline {
-                return Err(LinkError::TimedOut(timeout));
-            }
-            std::thread::sleep(Duration::from_millis(5));
+        let (stream, from) = crate::link::accept_polling(timeout, interrupt, alive, || self.listener.accept())?;
+        stream.set_nonblocking(false)?;
+        tune(&stream)?;
+        let mut link = Link::new(Stream::Tcp { stream, writes: Direction::ToPeer });
+        let mut rec = [0u8; ATTACH_BYTES];
+        link.read_exact_by(&mut rec, deadline, timeout, interrupt)?;
+        let (magic, version, rank) = parse_attach(&rec);
+        if magic != layout::MAGIC || version != layout::VERSION {
+            return Err(LinkError::Tcp(format!(
+                "{from} sent magic {magic:#x} version {version}, expected {:#x} version {} (not a tandem peer, or another layout or byte order)",
+                layout::MAGIC,
+                layout::VERSION
+            )));
         }
+        Ok((rank as usize, link))
     }
 }
 
