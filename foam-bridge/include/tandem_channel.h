@@ -23,6 +23,11 @@ constexpr const char* ENV_CHANNEL_FD = "TANDEM_CHANNEL_FD";
 // Under mpirun (link.rs ENV_CHANNEL_SOCKET): rank r attaches to the segment "<TANDEM_SHM>.r<r>"
 // and connects to the abstract socket "<TANDEM_CHANNEL_SOCKET>.r<r>" (link.rs rank_name).
 constexpr const char* ENV_CHANNEL_SOCKET = "TANDEM_CHANNEL_SOCKET";
+// host:port of the coupler for a peer reaching it over TCP (channel/src/tcp.rs): the peer sends
+// an attach record (MAGIC, VERSION, rank: u64, u32, u32), receives a frame of its segment (the
+// header, then the rows in use of every TO_PEER array) into private memory, and from then on
+// every message is followed by a frame of the sender's arrays.
+constexpr const char* ENV_CHANNEL_TCP = "TANDEM_CHANNEL_TCP";
 
 enum PeerKind : std::uint32_t { PEER_FLUID = 1, PEER_DEM = 2 };
 enum ElemType : std::uint32_t { ELEM_F64 = 1, ELEM_I32 = 2 };
@@ -168,6 +173,27 @@ struct Message
     std::uint32_t kind;
     std::int32_t status;
     std::uint64_t value;
+};
+
+// Header fields each side writes while the channel runs (layout.rs header_fields_written):
+// over TCP a frame carries the whole header, but the receiver takes only the sender's fields.
+struct FieldSpan
+{
+    std::size_t offset;
+    std::size_t bytes;
+};
+
+constexpr FieldSpan COUPLER_FIELDS[] =
+{
+    {offsetof(Header, step), 8}, {offsetof(Header, substeps), 8}, {offsetof(Header, rho), 8},
+    {offsetof(Header, flags), 4}, {offsetof(Header, message), MESSAGE_BYTES}
+};
+
+constexpr FieldSpan PEER_FIELDS[] =
+{
+    {offsetof(Header, count), 8}, {offsetof(Header, clump_count), 8}, {offsetof(Header, time), 8},
+    {offsetof(Header, dt), 8}, {offsetof(Header, peer_copy_seconds), 8},
+    {offsetof(Header, message), MESSAGE_BYTES}
 };
 
 static_assert(sizeof(ArrayDesc) == 32, "ArrayDesc layout");

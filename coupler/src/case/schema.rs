@@ -361,6 +361,69 @@ pub struct CouplingSpec {
     /// values (the bed laws are written for them). Not with clumps.
     #[serde(default)]
     pub self_induced: SelfInduced,
+    /// How the peers reach the coupler: "shm" (shared memory, the default: peers on this host),
+    /// "tcp" (the same layout over TCP on loopback, an ephemeral port) or "tcp://HOST:PORT" (the
+    /// address to listen on, e.g. "tcp://0.0.0.0:5000" for peers on other hosts); for both peers,
+    /// or per peer as `{ fluid = "...", dem = "..." }` (an absent peer uses "shm").
+    #[serde(default, skip_serializing_if = "TransportSpec::is_default")]
+    pub transport: TransportSpec,
+}
+
+/// `coupling.transport`: one channel kind for both peers or one per peer.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(untagged)]
+pub enum TransportSpec {
+    Both(String),
+    PerPeer {
+        #[serde(default = "default_transport")]
+        fluid: String,
+        #[serde(default = "default_transport")]
+        dem: String,
+    },
+}
+
+fn default_transport() -> String {
+    "shm".into()
+}
+
+impl Default for TransportSpec {
+    fn default() -> Self {
+        TransportSpec::Both(default_transport())
+    }
+}
+
+/// What one peer's channel is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Transport {
+    Shm,
+    /// Listen on this `host:port`.
+    Tcp(String),
+}
+
+impl TransportSpec {
+    fn is_default(&self) -> bool {
+        *self == TransportSpec::default()
+    }
+
+    fn text(&self, fluid: bool) -> &str {
+        match self {
+            TransportSpec::Both(t) => t,
+            TransportSpec::PerPeer { fluid: f, dem } => if fluid { f } else { dem },
+        }
+    }
+
+    /// The fluid's (`fluid` true) or the DEM's channel, or what is wrong with its value.
+    pub fn for_peer(&self, fluid: bool) -> Result<Transport, String> {
+        let t = self.text(fluid);
+        match t {
+            "shm" => Ok(Transport::Shm),
+            "tcp" => Ok(Transport::Tcp("127.0.0.1:0".into())),
+            _ => match t.strip_prefix("tcp://") {
+                Some(addr) if addr.rsplit_once(':').is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok()) => Ok(Transport::Tcp(addr.into())),
+                _ => Err(format!("expected \"shm\", \"tcp\" or \"tcp://HOST:PORT\" (PORT a number up to 65535, 0 = any), got \"{t}\"")),
+            },
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]
@@ -525,5 +588,29 @@ mod tests {
         let from_toml: Limit = toml::from_str("x = inf").unwrap();
         assert!(from_toml.x.is_infinite());
         assert!(serde_json::from_str::<Limit>(r#"{"x":"lots"}"#).is_err());
+    }
+
+    /// `coupling.transport` as a string for both peers or a table per peer (an absent peer is
+    /// "shm"); "tcp" is loopback on an ephemeral port.
+    #[test]
+    fn transport_for_both_or_per_peer() {
+        use super::{Transport, TransportSpec};
+        #[derive(Deserialize)]
+        struct C {
+            #[serde(default)]
+            transport: TransportSpec,
+        }
+        let t = |s: &str| toml::from_str::<C>(s).unwrap().transport;
+        assert_eq!(t("").for_peer(true), Ok(Transport::Shm));
+        let both = t("transport = \"tcp\"");
+        assert_eq!(both.for_peer(true), Ok(Transport::Tcp("127.0.0.1:0".into())));
+        assert_eq!(both.for_peer(false), Ok(Transport::Tcp("127.0.0.1:0".into())));
+        let per = t("transport = { dem = \"tcp://0.0.0.0:5000\" }");
+        assert_eq!(per.for_peer(true), Ok(Transport::Shm));
+        assert_eq!(per.for_peer(false), Ok(Transport::Tcp("0.0.0.0:5000".into())));
+        for bad in ["tcp://host", "tcp://:5000", "tcp://h:99999", "udp"] {
+            let e = t(&format!("transport = \"{bad}\"")).for_peer(true).unwrap_err();
+            assert!(e.contains(bad) && e.contains("tcp://HOST:PORT"), "{e}");
+        }
     }
 }

@@ -29,10 +29,6 @@ impl FluidPeer {
         self.ranks.first()
     }
 
-    pub fn segments_mut(&mut self) -> impl Iterator<Item = &mut Segment> {
-        self.ranks.segments_mut().map(|(s, _)| s)
-    }
-
     /// Waits for every rank's HELLO; the cells they hold together.
     pub fn hello(&mut self, timeout: Duration, interrupt: Option<&AtomicBool>) -> Result<usize, PeerError> {
         self.ranks.hello(timeout, interrupt)

@@ -8,6 +8,7 @@
 //! (`accounting`), the heartbeat (`heartbeat`) and the resume states (`resume`).
 
 mod accounting;
+mod channels;
 mod dem_init;
 pub mod dem_ranks;
 mod dem_resume_script;
@@ -270,6 +271,7 @@ fn drive(
     // An effect not asked for costs nothing: without a force that needs the fluid, OpenFOAM is
     // not started at all and the coupling step is interval * dt_DEM.
     let needs_fluid = coupling.needs_fluid();
+    let (fluid_channel, dem_channel) = (channels::Channel::of(case, PeerKind::Fluid)?, channels::Channel::of(case, PeerKind::Dem)?);
     let fluid_n = if needs_fluid { spec.fluid.ranks } else { 1 };
     if spec.fluid.ranks > 1 && !needs_fluid {
         report.translations.push(format!("fluid.ranks = {}: OpenFOAM does not run (no listed force needs the fluid)", spec.fluid.ranks));
@@ -284,13 +286,13 @@ fn drive(
         None
     };
     let fluid_base = peer::unique_segment_name("fluid");
-    let fluid_segs: Vec<Segment> = if needs_fluid {
+    let mut fluid_segs: Vec<Segment> = if needs_fluid {
         let rows = cells.as_ref().map(|c| c.local_counts()).unwrap_or_else(|| vec![n_cells]);
         rows.iter()
             .enumerate()
             .map(|(r, &n)| {
                 let name = if fluid_n == 1 { fluid_base.clone() } else { tandem_channel::rank_name(&fluid_base, r) };
-                Segment::create(&name, PeerKind::Fluid, n, &fluid_arrays).map_err(|e| RunError::Channel(e.to_string()))
+                fluid_channel.segment(&name, PeerKind::Fluid, n, &fluid_arrays)
             })
             .collect::<Result<_, _>>()?
     } else {
@@ -307,7 +309,7 @@ fn drive(
     let dem_segs: Vec<Segment> = (0..ranks)
         .map(|r| {
             let name = if ranks == 1 { dem_base.clone() } else { tandem_channel::rank_name(&dem_base, r) };
-            Segment::create(&name, PeerKind::Dem, capacity, &dem_arrays).map_err(|e| RunError::Channel(e.to_string()))
+            dem_channel.segment(&name, PeerKind::Dem, capacity, &dem_arrays)
         })
         .collect::<Result<_, _>>()?;
 
@@ -344,23 +346,9 @@ fn drive(
     if let (Some(init), None) = (&spec.dem.init_script, resume) {
         dem_init::run_init_script(&dem_spec, &dir.dem.join(init.file_name().unwrap_or_default()), &dir.root)?;
     }
-    let mut fluid = match (fluid_segs.len(), cells) {
-        (0, _) => None,
-        (1, None) => {
-            let seg = fluid_segs.into_iter().next().ok_or_else(|| RunError::Channel("no fluid segment".into()))?;
-            Some(FluidPeer::new(Ranks::new(fluid_spec.label.clone(), vec![Peer::spawn(&fluid_spec, seg, hang.clone())?]), None, n_cells))
-        }
-        (_, cells) => {
-            let mpirun = dem_ranks::find_mpirun()?;
-            let mut args: Vec<std::ffi::OsString> = vec!["-parallel".into()];
-            args.extend(fluid_spec.args.iter().cloned());
-            let ranked = PeerSpec { args: dem_ranks::mpirun_args(fluid_n, &fluid_spec.program, &args), program: mpirun, ..fluid_spec.clone() };
-            let socket = peer::unique_segment_name("fluidsock");
-            let peers = Peer::spawn_ranks(&ranked, fluid_segs, &fluid_base, &socket, hang.clone(), startup, interrupt)?;
-            Some(FluidPeer::new(Ranks::new(format!("{} on {fluid_n} MPI ranks", fluid_spec.label), peers), cells, n_cells))
-        }
-    };
-    for seg in fluid.iter_mut().flat_map(|f| f.segments_mut()) {
+    // Written before the start: the solver reads them while it sets up (over TCP it gets the
+    // header once, when it connects).
+    for seg in fluid_segs.iter_mut() {
         let h = seg.header_mut();
         h.rho = spec.fluid.rho;
         h.substeps = 1;
@@ -374,13 +362,28 @@ fn drive(
         } | if spec.coupling.solve_flow { 0 } else { flags::NO_FLOW_SOLVE }
             | if resume.is_some() { flags::RESUMED } else { 0 };
     }
+    let mut fluid = match (fluid_segs.len(), cells) {
+        (0, _) => None,
+        (1, None) => {
+            let seg = fluid_segs.into_iter().next().ok_or_else(|| RunError::Channel("no fluid segment".into()))?;
+            Some(FluidPeer::new(Ranks::new(fluid_spec.label.clone(), vec![fluid_channel.spawn(case, &fluid_spec, seg, hang.clone(), startup, interrupt)?]), None, n_cells))
+        }
+        (_, cells) => {
+            let mpirun = dem_ranks::find_mpirun()?;
+            let mut args: Vec<std::ffi::OsString> = vec!["-parallel".into()];
+            args.extend(fluid_spec.args.iter().cloned());
+            let ranked = PeerSpec { args: dem_ranks::mpirun_args(fluid_n, &fluid_spec.program, &args), program: mpirun, ..fluid_spec.clone() };
+            let peers = Peer::spawn_ranks(&ranked, fluid_segs, fluid_channel.rendezvous(case, &fluid_base)?, hang.clone(), startup, interrupt)?;
+            Some(FluidPeer::new(Ranks::new(format!("{} on {fluid_n} MPI ranks", fluid_spec.label), peers), cells, n_cells))
+        }
+    };
     let mut dem = if ranks == 1 {
-        Ranks::new(dem_spec.label.clone(), vec![Peer::spawn(&dem_spec, dem_segs.into_iter().next().ok_or_else(|| RunError::Channel("no DEM segment".into()))?, hang)?])
+        let seg = dem_segs.into_iter().next().ok_or_else(|| RunError::Channel("no DEM segment".into()))?;
+        Ranks::new(dem_spec.label.clone(), vec![dem_channel.spawn(case, &dem_spec, seg, hang, startup, interrupt)?])
     } else {
         let mpirun = dem_ranks::find_mpirun()?;
         let ranked = PeerSpec { args: dem_ranks::mpirun_args(ranks, &dem_spec.program, &dem_spec.args), program: mpirun, ..dem_spec.clone() };
-        let socket = peer::unique_segment_name("demsock");
-        Ranks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, &dem_base, &socket, hang, startup, interrupt)?)
+        Ranks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, dem_channel.rendezvous(case, &dem_base)?, hang, startup, interrupt)?)
     };
     dem.set_substeps(spec.coupling.interval);
 
