@@ -461,6 +461,9 @@ pub enum Monitor {
     FluidForceTotal,
     /// Smallest and volume-mean fluid fraction.
     VoidFraction,
+    /// Per listed force other than the drag, the drag, and the weight: |F| summed over the
+    /// spheres, N (what `tandem scene --probe` compares; costs a pass per force).
+    ForceMagnitudes,
 }
 
 fn default_vtk_every() -> u64 {

@@ -77,6 +77,16 @@ pub struct StepStats {
     pub ksl_limited: usize,
 }
 
+/// One step's force budget summed over the spheres (|F| of each sphere added), N.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceMagnitudes {
+    /// Per listed non-drag force, in [`Coupling::other_force_words`] order.
+    pub others: Vec<f64>,
+    pub drag: f64,
+    /// The particles' weight m |g| (without buoyancy).
+    pub weight: f64,
+}
+
 pub struct Coupling {
     mesh: PolyMesh,
     locator: CellLocator,
@@ -91,6 +101,8 @@ pub struct Coupling {
     drag_eps: Vec<f64>,
     drag: Option<Box<dyn DragStage>>,
     others: OtherForces,
+    /// The case-file word of each of `others`' forces, in the same order.
+    other_words: Vec<String>,
     exchange: ExchangeStage,
     /// Coupling interval (CFD time step), s; set by the scheduler once the fluid has said it.
     dt: f64,
@@ -129,6 +141,7 @@ impl Coupling {
         let mut sphere_law = None;
         let mut clump_law = None;
         let mut forces = vec![];
+        let mut other_words = vec![];
         for f in &spec.forces {
             match models::resolve(f).map_err(CouplingError::Model)? {
                 ForceModel::Drag { law: name, params, .. } => {
@@ -140,11 +153,19 @@ impl Coupling {
                     };
                     clump_law = Some(models::build_clump_drag(word, model_type, &params, &c.base_dir).map_err(|e| CouplingError::Model(e.to_string()))?)
                 }
-                other => forces.extend(models::build_force(&other, model_type)),
+                other => {
+                    if let Some(force) = models::build_force(&other, model_type) {
+                        forces.push(force);
+                        other_words.push(f.model.clone());
+                    }
+                }
             }
         }
         let has_drag = sphere_law.is_some() || clump_law.is_some();
-        let others = OtherForces::new(forces);
+        let mut others = OtherForces::new(forces);
+        if spec.output.monitors.contains(&crate::case::Monitor::ForceMagnitudes) {
+            others.measure();
+        }
         let exchange = ExchangeStage::new(spec.coupling.momentum, spec.coupling.ksl_limit, spec.coupling.min_solid_fraction)?;
         let fluid_at = FluidAt::new(&mesh, spec.coupling.interpolation, others.needs, has_drag, spec.fluid.rho);
         let self_induced = match spec.coupling.self_induced {
@@ -175,6 +196,7 @@ impl Coupling {
             drag_eps: vec![],
             drag,
             others,
+            other_words,
             exchange,
             dt: 0.0,
             gravity,
@@ -295,6 +317,24 @@ impl Coupling {
     /// The fluid force on each sphere from the last compute, N.
     pub fn particle_forces(&self) -> &[[f64; 3]] {
         &self.force
+    }
+
+    /// The case-file words of the listed forces other than the drag, in case-file order.
+    pub fn other_force_words(&self) -> &[String] {
+        &self.other_words
+    }
+
+    /// What the last compute measured (only with the `force_magnitudes` monitor): per listed
+    /// non-drag force, the drag and the weight, each summed over the spheres as |F|, N.
+    pub fn force_magnitudes(&self, p: &Particles) -> Option<ForceMagnitudes> {
+        let others = self.others.magnitudes()?.to_vec();
+        let norm = |f: &[f64; 3]| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        let drag = self.drag_out.force.iter().map(norm).sum();
+        // A clump's spheres each hold the whole clump's mass (LIGGGHTS): count the clumps'
+        // masses once and the free spheres' own.
+        let free: f64 = p.mass.iter().enumerate().filter(|(i, _)| p.molecule.get(*i).is_none_or(|m| *m < 0)).map(|(_, m)| m).sum();
+        let weight = (free + p.clumps.mass.iter().sum::<f64>()) * norm(&self.gravity);
+        Some(ForceMagnitudes { others, drag, weight })
     }
 
     pub fn voidfraction(&self) -> &[f64] {

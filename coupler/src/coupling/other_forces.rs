@@ -11,6 +11,9 @@ pub(super) struct OtherForces {
     /// Union of what the listed forces read.
     pub needs: Needs,
     scratch: Vec<[f64; 3]>,
+    /// Per listed force, the sum over spheres of |F| at the last apply (N); None unless a
+    /// monitor asks for it (the probe): measuring costs one scratch pass per force.
+    magnitudes: Option<Vec<f64>>,
 }
 
 /// Where the forces go: all of them onto `force`; those whose reaction reaches the fluid
@@ -24,7 +27,18 @@ pub(super) struct ForceSinks<'a> {
 impl OtherForces {
     pub fn new(list: Vec<Box<dyn ParticleForce>>) -> OtherForces {
         let needs = list.iter().fold(Needs::default(), |n, f| n.union(f.needs()));
-        OtherForces { list, needs, scratch: vec![] }
+        OtherForces { list, needs, scratch: vec![], magnitudes: None }
+    }
+
+    /// Measure each force's sum of |F| over the spheres every step (off by default).
+    pub fn measure(&mut self) {
+        self.magnitudes = Some(vec![0.0; self.list.len()]);
+    }
+
+    /// Sum over spheres of |F| of each listed force at the last apply, in list order (None
+    /// unless measuring).
+    pub fn magnitudes(&self) -> Option<&[f64]> {
+        self.magnitudes.as_deref()
     }
 
     /// Lift, virtual mass: their reaction goes to the fluid explicitly.
@@ -66,8 +80,22 @@ impl OtherForces {
             },
             ..base
         };
-        for force in &self.list {
-            if force.reacts_on_fluid() {
+        for (i, force) in self.list.iter().enumerate() {
+            if let Some(m) = self.magnitudes.as_mut() {
+                // Measuring: each force apart in the scratch, then onto the sinks as below.
+                self.scratch.clear();
+                self.scratch.resize(n, [0.0; 3]);
+                force.add_to(&ctx, &mut self.scratch)?;
+                m[i] = self.scratch.iter().map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()).sum();
+                for (k, s) in self.scratch.iter().enumerate() {
+                    for c in 0..3 {
+                        out.force[k][c] += s[c];
+                        if force.reacts_on_fluid() {
+                            out.reacting[k][c] += s[c];
+                        }
+                    }
+                }
+            } else if force.reacts_on_fluid() {
                 // On the particles, and -F on the fluid explicitly.
                 self.scratch.clear();
                 self.scratch.resize(n, [0.0; 3]);

@@ -18,6 +18,7 @@ mod finite;
 mod fluid_start;
 mod heartbeat;
 mod monitors;
+pub use monitors::FORCE_PREFIX;
 pub mod preflight;
 pub mod resume;
 mod timers;
@@ -379,7 +380,7 @@ fn drive(
 
     let mut series_cols = vec!["time [s]".to_string()];
     let monitor_set = MonitorSet::new(&spec.output.monitors);
-    series_cols.extend(monitor_set.columns());
+    series_cols.extend(monitor_set.columns(&coupling));
     series_cols.extend(Accounting::COLUMNS.iter().map(|c| c.to_string()));
     let series_path = dir.root.join("series.csv");
     let mut series = match resume {

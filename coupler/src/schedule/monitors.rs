@@ -4,6 +4,9 @@
 use crate::case::Monitor;
 use crate::coupling::{Coupling, Particles, StepStats};
 
+/// Prefix of the force_magnitudes columns: `sum|F| <word> [N]`.
+pub const FORCE_PREFIX: &str = "sum|F| ";
+
 pub struct MonitorSet {
     list: Vec<Monitor>,
 }
@@ -13,7 +16,8 @@ impl MonitorSet {
         MonitorSet { list: list.to_vec() }
     }
 
-    pub fn columns(&self) -> Vec<String> {
+    /// `coupling` names the listed forces (the force_magnitudes columns).
+    pub fn columns(&self, coupling: &Coupling) -> Vec<String> {
         let mut c = Vec::new();
         for m in &self.list {
             match m {
@@ -28,6 +32,11 @@ impl MonitorSet {
                     // before the lower bound: a clamped field cannot hide in eps_min
                     c.push("eps_min_unclamped [-]".into());
                     c.push("eps_clamped_cells [-]".into());
+                }
+                Monitor::ForceMagnitudes => {
+                    c.extend(coupling.other_force_words().iter().map(|w| format!("{FORCE_PREFIX}{w} [N]")));
+                    c.push(format!("{FORCE_PREFIX}drag [N]"));
+                    c.push(format!("{FORCE_PREFIX}weight [N]"));
                 }
             }
         }
@@ -52,6 +61,14 @@ impl MonitorSet {
                     v.push(stats.eps_min_unclamped);
                     v.push(stats.clamped as f64);
                 }
+                Monitor::ForceMagnitudes => match coupling.force_magnitudes(p) {
+                    Some(m) => {
+                        v.extend(m.others);
+                        v.push(m.drag);
+                        v.push(m.weight);
+                    }
+                    None => v.extend(std::iter::repeat_n(f64::NAN, coupling.other_force_words().len() + 2)),
+                },
             }
         }
         v
