@@ -18,6 +18,7 @@ pub mod coupling;
 pub mod coupling_state;
 pub mod dem_script;
 pub mod embedded;
+pub mod fluid_case;
 pub mod foamdict;
 pub mod models;
 pub mod output;

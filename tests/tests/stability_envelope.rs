@@ -134,7 +134,8 @@ fn a_dense_bed_on_cells_under_two_diameters_is_flagged_before_it_runs() {
 /// coupling step (0.175 tau_p): virtualMassForce is formed from the slip change between computes
 /// and held over the interval, so with an added mass 0.5 rho_f V = 1.25 times the particle's every
 /// disturbance grows whatever the interval. The scene says so before the first step, and the run
-/// stops as diverging; without virtual mass the same particle rises steadily.
+/// stops as diverging; without virtual mass the same particle rises steadily, and the settling
+/// check measures it along its net weight (rising), its t63 as early as the scene predicted.
 fn light_particle_case(test: &str, virtual_mass: bool) -> std::path::PathBuf {
     let vm = if virtual_mass { "[[forces]]\nmodel = \"Archimedes\"\n\n[[forces]]\nmodel = \"virtualMassForce\"" } else { "[[forces]]\nmodel = \"Archimedes\"" };
     let case = settling(
@@ -165,9 +166,33 @@ fn a_light_particle_with_explicit_added_mass_is_flagged_and_stopped_before_nan()
     assert!(rows.iter().all(|r| r[n] == 1.0), "sphere count");
 
     let case = light_particle_case("envelope-light", false);
+    // the settling tutorial's check on the rising particle: it measures along the net weight
+    let mut text = std::fs::read_to_string(&case).unwrap();
+    text.push_str("\n[check]\nkind = \"settling\"\nparticle_density = 400.0\nparticle_diameter = 2e-4\n");
+    std::fs::write(&case, text).unwrap();
     let out = root_of(&case).join("run");
-    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
-    assert!(o.status.success(), "{t}");
+    let (_, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
+    // the run completes; the check's verdict is judged row by row below
+    assert_eq!(report(&out)["status"], "completed", "{t}");
+    assert!(t.contains("settling check, rising: rho_p < rho_f"), "{t}");
+    let row = |q: &str| t.lines().find(|l| l.contains(q) && (l.contains(" pass ") || l.contains(" FAIL "))).unwrap_or_else(|| panic!("no evaluated row '{q}':\n{t}")).to_string();
+    for q in ["terminal velocity [m/s]", "terminal velocity vs the law's published form"] {
+        let r = row(q);
+        assert!(r.contains(" pass "), "{r}");
+    }
+    // h = 0.175 tau_p: the scene warned beforehand that the transient is ~7 % early (each interval
+    // holds the drag of its start), and the check's t63 row sees it; the stepped t63 the scene
+    // predicted matches the run's within 1 % (the scene prints 3 digits, 0.1 %; the run's sphere
+    // also feels the fluid its drag moves, ~0.35 % on its terminal velocity here)
+    assert_eq!(scene_kinds(&out, "transient"), ["warn"]);
+    let r = report(&out);
+    let said = r["scene"]["findings"].as_array().unwrap().iter().find(|f| f["topic"] == "transient").unwrap()["number"].as_str().unwrap().to_string();
+    let predicted: f64 = said.split_whitespace().nth(1).unwrap().parse().unwrap();
+    let t63 = row("time to 63 %");
+    // the row prints "... [s]   <run>   <reference> ..."
+    let measured: f64 = t63.split("[s]").nth(1).and_then(|r| r.split_whitespace().next()).and_then(|w| w.parse().ok()).unwrap_or(f64::NAN);
+    assert!(measured.is_finite() && t63.contains(" FAIL "), "{t63}");
+    assert!((measured / predicted - 1.0).abs() < 0.01, "run t63 {measured} vs the scene's stepped t63 {predicted} ({said})");
     assert_eq!(scene_kinds(&out, "coupling interval"), ["fine"]);
     let (h, rows) = finite_series(&out);
     let vy = column(&h, "v_mean_y");

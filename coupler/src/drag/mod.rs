@@ -20,6 +20,7 @@ mod gidaspow_blended;
 mod haider_levenspiel;
 mod koch_hill;
 mod morrison;
+pub mod motion;
 mod rong;
 mod schiller_naumann;
 mod wen_yu;

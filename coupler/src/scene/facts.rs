@@ -132,7 +132,7 @@ fn contact_of(script: &Path) -> Option<(f64, f64)> {
 pub fn gather(case: &Case, mesh: &PolyMesh, p: &Particles, fluid: Option<&FluidState>, dt_cfd: f64, dt_dem: f64) -> Scene {
     let spec = &case.spec;
     let mut unknown = vec![];
-    let nu = fluid.and_then(|f| f.nu.first().copied()).filter(|n| *n > 0.0).or_else(|| crate::tutorials::settling::read_nu(&case.fluid_dir).ok());
+    let nu = fluid.and_then(|f| f.nu.first().copied()).filter(|n| *n > 0.0).or_else(|| crate::fluid_case::read_nu(&case.fluid_dir).ok());
     let nu = nu.unwrap_or_else(|| {
         unknown.push(format!("kinematic viscosity: not read from {}/constant/transportProperties (taken as 1e-5 m^2/s)", case.fluid_dir.display()));
         1e-5

@@ -10,7 +10,7 @@ use super::stability::{self, Pair, Scheme};
 use super::validity;
 use crate::case::ModelType;
 use crate::drag::DragInput;
-use crate::tutorials::settling::balance_speed;
+use crate::drag::motion::balance_speed;
 use std::f64::consts::PI;
 
 /// Below this share of the drag or the weight an effect is negligible, above it needed.

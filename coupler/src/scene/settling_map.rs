@@ -74,7 +74,7 @@ pub fn compare(f: &Faller<'_>, scheme: Scheme, h: f64, dt_dem: f64, t_end: f64) 
     let drag = |v: f64| (f.k)(v) * v;
     let inertia = f.mass + f.m_added;
     let t_end = t_end.max(12.0 * inertia / k0);
-    let reference = crate::tutorials::settling::reference_for(f.weight, inertia, k0, &drag, t_end);
+    let reference = crate::drag::motion::from_rest(f.weight, inertia, k0, &drag, t_end);
     let terminal = reference.terminal.unwrap_or(f64::NAN);
     let level = (1.0 - (-1.0f64).exp()) * terminal;
     let steps = ((t_end / h).ceil() as usize).clamp(40, 2_000_000);

@@ -13,7 +13,8 @@
 //! reference does not hold for it.
 
 use super::published_drag::hoelzer_sommerfeld_cd;
-use super::settling::{balance_speed, effect_notes, read_nu, reference_for, rows, run_history};
+use super::settling::{balance_speed, effect_notes, read_nu, rows, run_history};
+use crate::drag::motion::from_rest;
 use super::{CheckError, Verdict};
 use crate::case::Case;
 use crate::clumps::drag::{ClumpDrag, ClumpFlow, SphereFlow};
@@ -142,7 +143,7 @@ pub fn check(case: &Case, run_dir: &Path, rho_p: f64) -> Result<Verdict, CheckEr
     let inertia = (rho_p + cvm * rho) * vol;
     let run = run_history(run_dir, gravity)?;
     let t_end = *run.t.last().unwrap_or(&0.0);
-    let reference = reference_for(weight, inertia, coefficient(0.0), &|v| coefficient(v) * v, t_end);
+    let reference = from_rest(weight, inertia, coefficient(0.0), &|v| coefficient(v) * v, t_end);
     let independent = if word == "HoelzerSommerfeldDrag" {
         let area = std::f64::consts::PI / 4.0 * p.d_v * p.d_v;
         let drag = |v: f64| if v > 0.0 { hoelzer_sommerfeld_cd(v * p.d_v / nu, p.sphericity, shade.phi_perp, shade.phi_par) * 0.5 * rho * v * v * area } else { 0.0 };

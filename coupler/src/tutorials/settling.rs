@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! Settling sphere (CFDEM settlingTestMPI). Reference: the sphere's equation of motion in a
-//! quiescent fluid at eps = 1 with the effects the run lists,
+//! quiescent fluid at eps = 1 with the effects the run lists, along its net weight,
 //!
-//!   (m + Cvm rho_f Vp) dv/dt = (rho_p - b rho_f) Vp g - K(v) v,
+//!   (m + Cvm rho_f Vp) dv/dt = |rho_p - b rho_f| Vp g - K(v) v,
 //!
 //! b = 1 with Archimedes, Cvm the virtualMassForce coefficient (0 without it), K the run's drag
-//! law; integrated with RK4. Rows:
+//! law; integrated with RK4 (drag/motion.rs). A sphere lighter than the fluid rises: v is then
+//! measured against gravity. Rows:
 //! - the run's terminal velocity (or its velocity at the end, if the reference has not reached
 //!   terminal velocity by then) against that equation: tests the coupling;
 //! - the time to 63 % of the reference's terminal velocity, run against reference: tests the
@@ -18,6 +19,7 @@ use super::{CheckError, Row, Source, Tests, Verdict};
 use crate::case::Case;
 use crate::coupling::sphere_volume;
 use crate::drag::{DragInput, DragLaw};
+pub use crate::drag::motion::{balance_speed, History, Reference};
 use crate::models::{self, ForceModel};
 use std::path::Path;
 
@@ -32,38 +34,6 @@ pub const T63_TOL: f64 = 0.05;
 /// The reference counts as terminal when it is within this fraction of its terminal velocity (a
 /// tenth of the terminal tolerance).
 pub const TERMINAL_REACHED: f64 = 0.1 * TERMINAL_TOL;
-
-/// A velocity history along gravity (positive = falling).
-pub struct History {
-    pub t: Vec<f64>,
-    pub v: Vec<f64>,
-}
-
-impl History {
-    /// First time v reaches `level`, linearly interpolated between samples.
-    pub fn time_to(&self, level: f64) -> Option<f64> {
-        for i in 1..self.v.len() {
-            if self.v[i - 1] < level && self.v[i] >= level {
-                let s = (level - self.v[i - 1]) / (self.v[i] - self.v[i - 1]);
-                return Some(self.t[i - 1] + s * (self.t[i] - self.t[i - 1]));
-            }
-        }
-        None
-    }
-
-    /// v at time `t` (linear between samples, the last value after the end).
-    pub fn at(&self, t: f64) -> f64 {
-        let i = self.t.partition_point(|x| *x < t);
-        if i == 0 {
-            return self.v[0];
-        }
-        if i >= self.t.len() {
-            return *self.v.last().unwrap_or(&f64::NAN);
-        }
-        let s = (t - self.t[i - 1]) / (self.t[i] - self.t[i - 1]);
-        self.v[i - 1] + s * (self.v[i] - self.v[i - 1])
-    }
-}
 
 /// The sphere and the effects of the run that act on it in a quiescent fluid.
 #[derive(Debug, Clone, Copy)]
@@ -83,7 +53,8 @@ impl Sphere {
     fn volume(&self) -> f64 {
         sphere_volume(self.d / 2.0)
     }
-    /// The driving force: weight, less buoyancy when Archimedes acts.
+    /// The net weight: weight, less buoyancy when Archimedes acts (negative for a sphere
+    /// lighter than the fluid: it rises).
     pub fn weight(&self) -> f64 {
         (self.rho_p - if self.buoyancy { self.rho_f } else { 0.0 }) * self.volume() * self.g
     }
@@ -93,63 +64,13 @@ impl Sphere {
     }
 }
 
-pub struct Reference {
-    /// None when the drag never balances the weight (a law without drag at eps = 1).
-    pub terminal: Option<f64>,
-    pub history: History,
-}
-
-/// Speed where `force(v)` (increasing) balances `weight`, by bisection; None if it never does.
-pub fn balance_speed(weight: f64, force: &dyn Fn(f64) -> f64) -> Option<f64> {
-    let (mut lo, mut hi) = (0.0, 1e-3);
-    while force(hi) < weight {
-        hi *= 2.0;
-        if hi > 1e6 {
-            return None;
-        }
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if force(mid) < weight {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
-    Some(0.5 * (lo + hi))
-}
-
 /// The terminal velocity by the force balance and the RK4 history, integrated at least to `t_end`
 /// and on until it reaches 63 % of the terminal velocity (so the reference has a t63 even when the
 /// run ends earlier).
 pub fn reference(law: &dyn DragLaw, s: &Sphere, t_end: f64) -> Reference {
     let drag = |v: f64| law.coefficient(&DragInput { d: s.d, eps: 1.0, ur: [0.0, v, 0.0], rho_f: s.rho_f, nu: s.nu }) * v;
     let k0 = law.coefficient(&DragInput { d: s.d, eps: 1.0, ur: [0.0; 3], rho_f: s.rho_f, nu: s.nu });
-    reference_for(s.weight(), s.inertia(), k0, &drag, t_end)
-}
-
-/// The same for any body: `weight` its driving force, `inertia` its effective mass, `drag(v)` the
-/// drag at falling speed v and `k0` its slope at rest (sets the step of the integration).
-pub fn reference_for(weight: f64, inertia: f64, k0: f64, drag: &dyn Fn(f64) -> f64, t_end: f64) -> Reference {
-    let terminal = balance_speed(weight, drag);
-    let accel = |v: f64| (weight - drag(v)) / inertia;
-    let tau = if k0 > 0.0 { inertia / k0 } else { t_end.max(1e-3) };
-    let dt = (tau / 1000.0).min(t_end.max(1e-9) / 100.0);
-    let level = terminal.map(|vt| (1.0 - (-1.0f64).exp()) * vt);
-    let (mut t, mut v) = (0.0, 0.0);
-    let mut h = History { t: vec![0.0], v: vec![0.0] };
-    let max_steps = 20_000_000usize;
-    while (t < t_end || level.is_some_and(|l| v < l)) && h.t.len() < max_steps {
-        let k1 = accel(v);
-        let k2 = accel(v + 0.5 * dt * k1);
-        let k3 = accel(v + 0.5 * dt * k2);
-        let k4 = accel(v + dt * k3);
-        v += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        t += dt;
-        h.t.push(t);
-        h.v.push(v);
-    }
-    Reference { terminal, history: h }
+    crate::drag::motion::from_rest(s.weight().abs(), s.inertia(), k0, &drag, t_end)
 }
 
 /// Reads the run's mean particle velocity along gravity from series.csv.
@@ -182,14 +103,9 @@ pub fn run_history(run_dir: &Path, gravity: [f64; 3]) -> Result<History, CheckEr
     Ok(h)
 }
 
-/// Kinematic viscosity from the fluid case's constant/transportProperties (`nu ... <value>;`).
+/// Kinematic viscosity from the fluid case's constant/transportProperties.
 pub fn read_nu(case_dir: &Path) -> Result<f64, CheckError> {
-    let path = case_dir.join("constant/transportProperties");
-    let bad = |what: String| CheckError::Data { path: path.clone(), what };
-    let text = std::fs::read_to_string(&path).map_err(|e| bad(e.to_string()))?;
-    let line = text.lines().find(|l| l.trim_start().starts_with("nu ")).ok_or_else(|| bad("key 'nu' not found".into()))?;
-    let last = line.trim().trim_end_matches(';').split_whitespace().last().unwrap_or("");
-    last.parse().map_err(|_| bad(format!("key 'nu': expected a number, found '{last}'")))
+    crate::fluid_case::read_nu(case_dir).map_err(|e| CheckError::Data { path: e.path, what: e.what })
 }
 
 /// How the reference treats each effect the run lists besides the drag law.
@@ -294,11 +210,14 @@ pub fn check(case: &Case, run_dir: &Path, rho_p: f64, d: f64) -> Result<Verdict,
     let nu = read_nu(&fluid)?;
     let (buoyancy, cvm, notes) = effect_notes(&models);
     let sphere = Sphere { rho_p, d, rho_f: case.spec.fluid.rho, nu, g, buoyancy, cvm };
-    let run = run_history(run_dir, gravity)?;
+    // The sphere moves along its net weight: with gravity when heavier than the fluid it
+    // displaces, against it when lighter (a bubble-like particle rises as a heavy one falls).
+    let rising = sphere.weight() < 0.0;
+    let run = run_history(run_dir, if rising { gravity.map(|g| -g) } else { gravity })?;
     let t_end = *run.t.last().unwrap_or(&0.0);
     let reference = reference(drag.as_ref(), &sphere, t_end);
     let independent = published_drag::law(&word, &params).and_then(|l| {
-        balance_speed(sphere.weight(), &|v| l.force(1.0, v, d, sphere.rho_f, nu))
+        balance_speed(sphere.weight().abs(), &|v| l.force(1.0, v, d, sphere.rho_f, nu))
             .map(|v| (l.citation().to_string(), v))
             .ok_or_else(|| format!("{word}'s published form has no drag at eps = 1 that balances the weight"))
     });
@@ -308,7 +227,10 @@ pub fn check(case: &Case, run_dir: &Path, rho_p: f64, d: f64) -> Result<Verdict,
         if cvm > 0.0 { format!(" + added mass (Cvm {cvm})") } else { String::new() }
     );
     Ok(Verdict {
-        title: format!("settling check ({word}; reference: m_eff dv/dt = weight - drag, fluid at rest, eps = 1, with {effects})"),
+        title: format!(
+            "settling check, {} ({word}; reference: m_eff dv/dt = |net weight| - drag along the net weight, fluid at rest, eps = 1, with {effects})",
+            if rising { "rising: rho_p < rho_f" } else { "falling" }
+        ),
         rows: rows(&run, &reference, independent, &word, &format!("{word} (drag/)")),
         notes,
     })
@@ -443,6 +365,27 @@ mod tests {
         assert!((r.history.at(0.02) / free_fall - 1.0).abs() < 1e-9);
         let rows = rows(&sampled(&r.history, 0.02, 1.0), &r, Err("-".into()), "NoDrag", "NoDrag (drag/)");
         assert!(rows[0].passed() && rows[1].not_evaluated.is_some() && rows[2].not_evaluated.is_some());
+    }
+
+    #[test]
+    fn a_sphere_lighter_than_the_fluid_has_a_rising_reference_with_every_row() {
+        // 200 um, rho_p 400 in water: net weight (400 - 1000) Vp g < 0, it rises at the speed
+        // where the drag balances |net weight|
+        let light = Sphere { rho_p: 400.0, d: 2e-4, rho_f: 1000.0, nu: 1e-6, g: 9.81, buoyancy: true, cvm: 0.0 };
+        assert!(light.weight() < 0.0);
+        let law = di_felice();
+        let r = reference(law.as_ref(), &light, 0.05);
+        let vt = r.terminal.expect("a terminal rise speed");
+        let drag = law.coefficient(&DragInput { d: light.d, eps: 1.0, ur: [0.0, vt, 0.0], rho_f: light.rho_f, nu: light.nu }) * vt;
+        assert!((drag / light.weight().abs() - 1.0).abs() < 1e-9);
+        let l = published_drag::law("DiFeliceDrag", &LawParams::new()).unwrap();
+        let v_pub = balance_speed(light.weight().abs(), &|v| l.force(1.0, v, light.d, light.rho_f, light.nu)).unwrap();
+        // a run that follows the reference exactly (its t63, 0.6 ms, needs samples finer than 1 ms)
+        let run = History { t: r.history.t.clone(), v: r.history.v.clone() };
+        let rows = rows(&run, &r, Ok(("Di Felice".into(), v_pub)), "DiFeliceDrag", "DiFeliceDrag (drag/)");
+        for row in &rows {
+            assert!(row.not_evaluated.is_none() && row.passed() && row.run.is_finite(), "{row:?}");
+        }
     }
 
     #[test]
