@@ -40,7 +40,14 @@ pub struct ClumpFact {
     pub d_v: f64,
     pub extent: f64,
     pub rho_p: f64,
+    /// Cube root of the cell holding its centre of mass, m, and that cell's volume, m^3.
     pub cell: f64,
+    pub cell_volume: f64,
+    /// Fluid fraction its spheres see (mean over them) and that of its centre's cell.
+    pub eps: f64,
+    pub cell_eps: f64,
+    /// Clump centres in that cell (they share its fluid).
+    pub in_cell: usize,
     pub speed: f64,
 }
 
@@ -249,20 +256,29 @@ pub fn gather(case: &Case, mesh: &PolyMesh, p: &Particles, fluid: Option<&FluidS
     }
     let mut clump_facts = vec![];
     if let Some(kinds) = &kinds {
+        let mut centre_cells = vec![None; p.clumps.len()];
+        locator.locate_many(&p.clumps.xcm, &mut centre_cells);
+        let mut clumps_in = vec![0usize; mesh.n_cells()];
+        for c in centre_cells.iter().flatten() {
+            clumps_in[*c] += 1;
+        }
         for c in 0..p.clumps.len() {
             let Some(kind) = kinds.get((p.clumps.kind[c] as usize).wrapping_sub(1)) else { continue };
             let centroid = kind.props.centroid;
             let reach = kind.template.spheres.iter().map(|s| norm([s.x[0] - centroid[0], s.x[1] - centroid[1], s.x[2] - centroid[2]]) + s.r).fold(0.0, f64::max);
-            let xcm = p.clumps.xcm[c];
-            let mut cell = [None];
-            locator.locate_many(&[xcm], &mut cell);
-            let cell = cell[0].map(|k| vols[k].cbrt()).unwrap_or(f64::NAN);
+            let home = centre_cells[c];
+            let tag = p.clumps.tag[c];
+            let own: Vec<f64> = (0..n).filter(|i| p.molecule.get(*i) == Some(&tag)).filter_map(|i| vf.sphere_eps.get(i).copied()).collect();
             clump_facts.push(ClumpFact {
                 spheres: kind.template.spheres.len(),
                 d_v: kind.props.d_v,
                 extent: 2.0 * reach,
                 rho_p: density(p.clumps.mass.get(c).copied(), kind.props.volume).or(check_density).unwrap_or(2500.0),
-                cell,
+                cell: home.map(|k| vols[k].cbrt()).unwrap_or(f64::NAN),
+                cell_volume: home.map(|k| vols[k]).unwrap_or(f64::NAN),
+                eps: if own.is_empty() { 1.0 } else { own.iter().sum::<f64>() / own.len() as f64 },
+                cell_eps: home.and_then(|k| vf.eps.get(k).copied()).unwrap_or(1.0),
+                in_cell: home.map(|k| clumps_in[k]).unwrap_or(1),
                 speed: norm(p.clumps.vcm[c]),
             });
         }

@@ -73,31 +73,89 @@ fn drag_force(sc: &Scene, s: &SphereFact, u: f64) -> f64 {
 }
 
 pub fn derive(sc: &Scene) -> Vec<Derived> {
-    sc.spheres
+    sc.spheres.iter().map(|s| derive_one(sc, s)).collect()
+}
+
+/// The clumps as their volume-equivalent spheres (d_v, the clump's density and mass) under the
+/// scene's drag estimate for clumps (the standard sphere curve at d_v: facts.rs). A clump that
+/// is not a sphere drags more than its volume-equivalent sphere (Stokes shape factors 1.1-1.7
+/// for chains of 2-7 spheres), so its true response time is shorter by up to that factor: the
+/// coupling-interval verdict is an estimate on the unsafe side by that much, said in the report.
+pub fn derive_clumps(sc: &Scene) -> Vec<Derived> {
+    sc.clumps
         .iter()
-        .map(|s| {
-            let vp = PI / 6.0 * s.d.powi(3);
-            let mass = s.rho_p * vp;
-            let weight = (s.rho_p - if sc.effects.archimedes { sc.rho_f } else { 0.0 }) * vp * sc.g;
-            let terminal = if sc.drag.is_some() { balance_speed(weight.abs(), &|u| drag_force(sc, s, u)) } else { None };
-            let slip_high = terminal.unwrap_or(0.0).max(sc.fluid_speed / s.eps.max(1e-3)).max(s.slip);
-            let slope = |u: f64| {
-                let du = (1e-4 * u).max(1e-9);
-                (drag_force(sc, s, u + du) - drag_force(sc, s, (u - du).max(0.0))) / (u + du - (u - du).max(0.0))
+        .map(|c| {
+            let s = SphereFact {
+                d: c.d_v,
+                rho_p: c.rho_p,
+                eps: c.eps,
+                cell: c.cell,
+                cell_volume: c.cell_volume,
+                cell_eps: c.cell_eps,
+                in_cell: c.in_cell,
+                speed: c.speed,
+                // the fluid at the clump is not gathered: its speed stands for its slip
+                slip: c.speed,
+                spin: 0.0,
+                vorticity: 0.0,
             };
-            Derived {
-                fact: *s,
-                mass,
-                weight,
-                terminal,
-                slip_high,
-                re_high: num::particle_re(s.d, slip_high, sc.nu),
-                k0: slope(0.0),
-                k_high: slope(slip_high),
-                m_fluid: sc.rho_f * s.cell_eps * s.cell_volume / s.in_cell.max(1) as f64,
-            }
+            derive_one(sc, &s)
         })
         .collect()
+}
+
+/// The clump rules' topics: the sphere rules' own, named for clumps.
+fn clump_topic(topic: &'static str) -> &'static str {
+    match topic {
+        "drag law range" => "clump drag law range",
+        "drag law voidage" => "clump drag law voidage",
+        "coupling interval" => "clump coupling interval",
+        "settling, stepped" => "clump settling, stepped",
+        "transient" => "clump transient",
+        "virtual mass" => "clump virtual mass",
+        "buoyancy" => "clump buoyancy",
+        "fluid acceleration" => "clump fluid acceleration",
+        "history force" => "clump history force",
+        other => other,
+    }
+}
+
+/// Drag range, coupling interval and density ratio for the clumps (volume-equivalent spheres).
+pub fn clump_rules(sc: &Scene, dc: &[Derived]) -> Vec<Finding> {
+    if dc.is_empty() {
+        return vec![];
+    }
+    let mut out = drag_range(sc, dc);
+    out.extend(coupling_interval(sc, dc));
+    out.extend(density_ratio(sc, dc));
+    for f in &mut out {
+        f.topic = clump_topic(f.topic);
+        f.number = format!("clumps as volume-equivalent spheres: {}", f.number);
+    }
+    out
+}
+
+fn derive_one(sc: &Scene, s: &SphereFact) -> Derived {
+    let vp = PI / 6.0 * s.d.powi(3);
+    let mass = s.rho_p * vp;
+    let weight = (s.rho_p - if sc.effects.archimedes { sc.rho_f } else { 0.0 }) * vp * sc.g;
+    let terminal = if sc.drag.is_some() { balance_speed(weight.abs(), &|u| drag_force(sc, s, u)) } else { None };
+    let slip_high = terminal.unwrap_or(0.0).max(sc.fluid_speed / s.eps.max(1e-3)).max(s.slip);
+    let slope = |u: f64| {
+        let du = (1e-4 * u).max(1e-9);
+        (drag_force(sc, s, u + du) - drag_force(sc, s, (u - du).max(0.0))) / (u + du - (u - du).max(0.0))
+    };
+    Derived {
+        fact: *s,
+        mass,
+        weight,
+        terminal,
+        slip_high,
+        re_high: num::particle_re(s.d, slip_high, sc.nu),
+        k0: slope(0.0),
+        k_high: slope(slip_high),
+        m_fluid: sc.rho_f * s.cell_eps * s.cell_volume / s.in_cell.max(1) as f64,
+    }
 }
 
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -374,9 +432,10 @@ pub fn shear_and_spin(sc: &Scene, d: &[Derived]) -> Vec<Finding> {
 }
 
 /// Stokes number, CFD Courant number, DEM step against the Rayleigh time.
-pub fn time_scales(sc: &Scene, d: &[Derived]) -> Vec<Finding> {
+/// `dc`: the clumps as volume-equivalent spheres (their speed counts in the Courant number).
+pub fn time_scales(sc: &Scene, d: &[Derived], dc: &[Derived]) -> Vec<Finding> {
     let mut out = vec![];
-    let u = sc.fluid_speed.max(d.iter().map(|x| x.slip_high).fold(0.0, f64::max));
+    let u = sc.fluid_speed.max(d.iter().chain(dc).map(|x| x.slip_high).fold(0.0, f64::max));
     if let Some(x) = d.iter().min_by(|a, b| a.tau().total_cmp(&b.tau())) {
         let st = num::stokes_number(x.tau(), u, sc.domain);
         out.push(Finding::new("Stokes number", Kind::Note, format!("St = tau_p U / L = {} (U = {} m/s, L = {} m)", fmt(st), fmt(u), fmt(sc.domain)), if st < 0.1 { "the particles follow the flow" } else if st > 10.0 { "the particles cross the flow ballistically" } else { "the particles partly follow the flow" }));
@@ -441,17 +500,21 @@ pub fn assess(sc: &Scene) -> SceneReport {
             numbers.push(format!("terminal slip at each sphere's eps: up to {} m/s; fluid speed set by the case: {} m/s", fmt(vt), fmt(sc.fluid_speed)));
         }
     }
+    let dc = derive_clumps(sc);
     if !sc.clumps.is_empty() {
         let c = &sc.clumps[0];
         numbers.push(format!("clumps: {} of {} spheres, d_v {} m, extent {} m", sc.clumps.len(), c.spheres, fmt(c.d_v), fmt(c.extent)));
+        let (tl, th) = range(dc.iter().map(|x| x.tau()));
+        numbers.push(format!("clump response time as volume-equivalent spheres on the standard drag curve: {}..{} s (a clump's own drag is higher by its shape factor, its tau_p shorter)", fmt(tl), fmt(th)));
     }
     numbers.push(format!("fluid: rho {} kg/m^3, nu {} m^2/s; drag {}; model {:?}; void fraction {}", fmt(sc.rho_f), fmt(sc.nu), sc.drag_word.as_deref().unwrap_or("none"), sc.model_type, sc.void_fraction));
     let mut findings = vec![];
     findings.extend(drag_range(sc, &d));
     findings.extend(coupling_interval(sc, &d));
     findings.extend(density_ratio(sc, &d));
+    findings.extend(clump_rules(sc, &dc));
     findings.extend(cells(sc, &d));
     findings.extend(shear_and_spin(sc, &d));
-    findings.extend(time_scales(sc, &d));
+    findings.extend(time_scales(sc, &d, &dc));
     SceneReport { case: sc.name.clone(), numbers, findings, speed_bound: speed_bound(sc, &d), unknown: sc.unknown.clone() }
 }

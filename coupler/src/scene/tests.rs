@@ -176,9 +176,64 @@ fn a_dense_bed_on_cells_under_two_diameters_is_flagged() {
     assert_eq!(kind_of(&report(&dilute), "dense bed on fine cells"), None);
 }
 
+/// A clump at rest alone in a water cell of `cell` m: d_v 2 mm, 5 spheres.
+fn clump(extent: f64, cell: f64) -> ClumpFact {
+    ClumpFact { spheres: 5, d_v: 2e-3, extent, rho_p: 2500.0, cell, cell_volume: cell.powi(3), eps: 1.0, cell_eps: 1.0, in_cell: 1, speed: 0.0 }
+}
+
+/// A scene of one clump and no free sphere.
+fn clump_scene(c: ClumpFact) -> Scene {
+    Scene { spheres: vec![], clumps: vec![c], ..water() }
+}
+
+fn clump_tau(sc: &Scene) -> f64 {
+    rules::derive_clumps(sc)[0].tau()
+}
+
+#[test]
+fn a_clump_coupling_interval_beyond_twice_its_response_time_is_unstable() {
+    let base = clump_scene(clump(3e-3, 1e-2));
+    let t = clump_tau(&base);
+    // the volume-equivalent sphere's m / (dF/dslip): 2 mm glass in water, of order 0.05 s
+    assert!(t > 1e-3 && t < 1.0, "{t}");
+    let fine = Scene { dt_cfd: t / 100.0, dt_dem: t / 1000.0, ..clump_scene(clump(3e-3, 1e-2)) };
+    assert_eq!(kind_of(&report(&fine), "clump coupling interval"), Some(Kind::Fine));
+    let bad = Scene { dt_cfd: 2.5 * t, dt_dem: t / 100.0, end_time: 200.0 * t, ..clump_scene(clump(3e-3, 1e-2)) };
+    let r = report(&bad);
+    assert_eq!(kind_of(&r, "clump coupling interval"), Some(Kind::Unstable));
+    let f = r.findings.iter().find(|f| f.topic == "clump coupling interval").unwrap();
+    assert!(f.number.starts_with("clumps as volume-equivalent spheres") && f.says.contains("implicit_particle any"), "{f:?}");
+    // the sphere rules do not see the clumps
+    assert_eq!(kind_of(&r, "coupling interval"), None);
+}
+
+#[test]
+fn a_clump_drag_law_range_is_judged_at_its_volume_equivalent_reynolds_number() {
+    // at rest in still water: terminal Re = d_v v_t / nu of a 2 mm glass sphere ~ 500 < 1000
+    let still = clump_scene(clump(3e-3, 1e-2));
+    let re = rules::derive_clumps(&still)[0].re_high;
+    assert!(re > 100.0 && re < 1000.0, "{re}");
+    assert_eq!(kind_of(&report(&still), "clump drag law range"), Some(Kind::Fine));
+    // a 5 m/s flow: Re = 2e-3 * 5 / 1e-6 = 1e4, beyond Schiller-Naumann's 1000
+    let jet = Scene { fluid_speed: 5.0, ..clump_scene(clump(3e-3, 1e-2)) };
+    assert_eq!(kind_of(&report(&jet), "clump drag law range"), Some(Kind::Warn));
+}
+
+#[test]
+fn a_clump_density_ratio_calls_for_virtual_mass_in_water_not_in_air() {
+    // rho_f / rho_p = 0.4: added mass 0.5 * 0.4 = 20 % of the clump's
+    let water_no_vm = Scene { effects: Effects { archimedes: true, ..Effects::default() }, ..clump_scene(clump(3e-3, 1e-2)) };
+    assert_eq!(kind_of(&report(&water_no_vm), "clump virtual mass"), Some(Kind::Missing));
+    // in air 0.5 * 1.2 / 2500 = 0.024 %: not needed, rightly not listed
+    let in_air = Scene { spheres: vec![], clumps: vec![clump(3e-3, 1e-2)], ..air() };
+    assert_eq!(kind_of(&report(&in_air), "clump virtual mass"), Some(Kind::Fine));
+    // without Archimedes in water every clump is too heavy by rho_f / rho_p
+    let no_buoyancy = Scene { effects: Effects::default(), ..clump_scene(clump(3e-3, 1e-2)) };
+    assert_eq!(kind_of(&report(&no_buoyancy), "clump buoyancy"), Some(Kind::Missing));
+}
+
 #[test]
 fn a_clump_larger_than_its_cell_is_flagged() {
-    let clump = |extent: f64, cell: f64| ClumpFact { spheres: 5, d_v: 2e-3, extent, rho_p: 2500.0, cell, speed: 0.0 };
     let big = Scene { spheres: vec![], clumps: vec![clump(6e-3, 4e-3)], ..water() };
     assert_eq!(kind_of(&report(&big), "clump larger than a cell"), Some(Kind::Warn));
     let small = Scene { spheres: vec![], clumps: vec![clump(6e-3, 1e-2)], ..water() };
