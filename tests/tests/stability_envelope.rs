@@ -253,3 +253,43 @@ fn a_clump_from_rest_is_never_faster_than_its_drag_free_fall() {
         assert!(-r[vy] <= g_reduced * r[time] * (1.0 + 1e-6), "v_y {} at t = {} above the drag-free fall {}", r[vy], r[time], g_reduced * r[time]);
     }
 }
+
+/// tutorials/spoutFluidBed/ci.toml: a 43.5 m/s jet (5 mm wide) into 2,000 spheres of 3 mm
+/// (rho_p 2505, E 1e7, Poisson 0.45) in air (nu 1.5e-5), dt_CFD 5e-4 s, dt_DEM 1e-5 s. The scene
+/// alone (the peers start, the init script pours the bed, nothing is coupled): the jet's
+/// particle Reynolds number is beyond Di Felice's range, its Courant number beyond 1, and the
+/// DEM step, though short against the Rayleigh time, is judged against impacts at jet speed.
+/// The coupled run's finiteness and bounds are tests/tests/spout_bed.rs's (on a coarser mesh),
+/// which also asserts these flags in its run.json.
+#[test]
+fn a_high_re_jet_into_a_bed_is_flagged_beforehand() {
+    let case = tutorial_copy("envelope-spout", "spoutFluidBed", "ci.toml", &[]);
+    let (o, t) = run(&["scene", case.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{t}");
+    let json_start = t.find("{\n").unwrap_or_else(|| panic!("{t}"));
+    let r: serde_json::Value = serde_json::from_str(t[json_start..].trim_end()).unwrap_or_else(|e| panic!("{e}: {t}"));
+    let finding = |topic: &str| r["findings"].as_array().unwrap().iter().find(|f| f["topic"] == topic).unwrap_or_else(|| panic!("no '{topic}': {t}")).clone();
+    let (d, jet, nu, dt_cfd, dt_dem, spout_cell) = (3e-3f64, 43.5, 1.5e-5, 5e-4, 1e-5, 5e-3);
+    // Re of a particle held in the jet, at the jet's superficial speed: d U / nu = 8,700; the
+    // scene takes the interstitial speed U / eps, higher still; Di Felice's data end at 1e4
+    let re_jet = d * jet / nu;
+    let f = finding("drag law range");
+    assert_eq!(f["kind"], "warn", "{f}");
+    let re_hi: f64 = f["number"].as_str().unwrap().split("..").nth(1).and_then(|s| s.split_whitespace().next()).and_then(|s| s.parse().ok()).unwrap_or(f64::NAN);
+    assert!(re_hi >= re_jet && re_hi > 1e4, "scene's Re up to {re_hi} vs the jet's {re_jet}: {f}");
+    // the jet crosses its own 5 mm cell 4.35 times per CFD step
+    assert!(jet * dt_cfd / spout_cell > 1.0);
+    assert_eq!(finding("CFD Courant number")["kind"], "warn");
+    // contact stiffness is read through the script's includes (bed.setup)
+    assert!(!t.contains("contact stiffness"), "{t}");
+    // Hertz time at impacts of twice the jet speed, computed here: 2.87 (m_eff^2/(r_eff Y_eff^2 v))^0.2
+    let (r_p, rho, e, pois) = (d / 2.0, 2505.0, 1e7, 0.45);
+    let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r_p.powi(3);
+    let y = e / (2.0 * (1.0 - pois * pois));
+    let th = 2.87 * ((m / 2.0).powi(2) / (r_p / 2.0 * y * y * 2.0 * jet)).powf(0.2);
+    // dt_DEM is 8.4 % of it: under the 10 % the scene (and LIGGGHTS' check) asks
+    assert!(dt_dem / th < 0.1, "{}", dt_dem / th);
+    assert_eq!(finding("DEM step at impact speed")["kind"], "fine", "{t}");
+    assert_eq!(finding("DEM step")["kind"], "fine", "{t}");
+    assert_eq!(finding("coupling interval")["kind"], "fine", "{t}");
+}

@@ -121,11 +121,28 @@ pub fn largest_vector_in(path: &Path) -> Option<f64> {
     Some(max)
 }
 
-/// The first numbers after `youngsModulus peratomtype` and `poissonsRatio peratomtype`.
+/// The first numbers after `youngsModulus peratomtype` and `poissonsRatio peratomtype`, in the
+/// script or the files it `include`s (LIGGGHTS reads those relative to its working directory,
+/// the script's own; followed 8 deep at most, against include cycles).
 fn contact_of(script: &Path) -> Option<(f64, f64)> {
-    let text = std::fs::read_to_string(script).ok()?;
+    fn lines_of(file: &Path, depth: usize, out: &mut Vec<String>) {
+        let Ok(text) = std::fs::read_to_string(file) else { return };
+        let dir = file.parent().unwrap_or(Path::new("."));
+        for l in text.lines() {
+            let w: Vec<&str> = l.split('#').next().unwrap_or("").split_whitespace().collect();
+            if w.first() == Some(&"include") && depth < 8 {
+                if let Some(name) = w.get(1) {
+                    lines_of(&dir.join(name), depth + 1, out);
+                }
+            } else {
+                out.push(l.to_string());
+            }
+        }
+    }
+    let mut lines = vec![];
+    lines_of(script, 0, &mut lines);
     let first = |key: &str| -> Option<f64> {
-        text.lines().find_map(|l| {
+        lines.iter().find_map(|l| {
             let w: Vec<&str> = l.split('#').next()?.split_whitespace().collect();
             let i = w.iter().position(|x| *x == key)?;
             w.get(i + 2)?.parse::<f64>().ok().filter(|_| w.get(i + 1) == Some(&"peratomtype"))

@@ -53,6 +53,16 @@ pub fn rayleigh_time(r: f64, rho_p: f64, young: f64, poisson: f64) -> f64 {
     PI * r * (rho_p / g).sqrt() / (0.1631 * poisson + 0.8766)
 }
 
+/// Hertz contact time of a sphere of radius r hitting its twin at relative speed v:
+/// 2.87 (m_eff^2 / (r_eff Y_eff^2 v))^(1/5) with m_eff = m / 2, r_eff = r / 2,
+/// Y_eff = E / (2 (1 - nu^2)) (the collision LIGGGHTS' `fix check/timestep/gran` tests; Hertz
+/// theory, e.g. Johnson 1985). Faster impacts are shorter: a jet shortens the contacts.
+pub fn hertz_time(r: f64, rho_p: f64, young: f64, poisson: f64, v: f64) -> f64 {
+    let m = rho_p * 4.0 / 3.0 * PI * r.powi(3);
+    let (m_eff, r_eff, y_eff) = (m / 2.0, r / 2.0, young / (2.0 * (1.0 - poisson * poisson)));
+    2.87 * (m_eff * m_eff / (r_eff * y_eff * y_eff * v.abs().max(1e-12))).powf(0.2)
+}
+
 /// Stokes number: response time over the flow's time scale l / u.
 pub fn stokes_number(tau: f64, u: f64, l: f64) -> f64 {
     tau * u.abs() / l

@@ -15,6 +15,9 @@ use std::f64::consts::PI;
 
 /// Below this share of the drag or the weight an effect is negligible, above it needed.
 pub const NEGLIGIBLE: f64 = 0.01;
+/// DEM step over the Hertz contact time above which impacts are flagged: the threshold of
+/// LIGGGHTS' `fix check/timestep/gran` documentation example (0.1).
+pub const HERTZ_SHARE: f64 = 0.1;
 /// A transient (t63) off by more than this is flagged: the settling tutorial's tolerance.
 pub const TRANSIENT_TOL: f64 = 0.05;
 
@@ -462,6 +465,19 @@ pub fn time_scales(sc: &Scene, d: &[Derived], dc: &[Derived]) -> Vec<Finding> {
                 } else {
                     Finding::new("DEM step", Kind::Fine, number, "below 20 %")
                 });
+                // Impacts at the fastest speed the scene allows (the fluid's plus a terminal
+                // velocity: a jet throws particles at each other): their Hertz contact time.
+                let v_impact = sc.fluid_speed.max(d.iter().chain(dc).map(|x| x.slip_high).fold(0.0, f64::max));
+                if v_impact > 0.0 && !lone {
+                    let th = num::hertz_time(dmin / 2.0, rho, e, nu_p, v_impact);
+                    let share = sc.dt_dem / th;
+                    let number = format!("dt_DEM = {} of the Hertz contact time {} s at impacts of {} m/s", pct(share), fmt(th), fmt(v_impact));
+                    out.push(if share > HERTZ_SHARE {
+                        Finding::new("DEM step at impact speed", Kind::Unstable, number, "above 10 % of the contact time (LIGGGHTS' check/timestep/gran example threshold): fast impacts overlap too deep within one step (energy gain, particles through each other); shorten the DEM timestep")
+                    } else {
+                        Finding::new("DEM step at impact speed", Kind::Fine, number, "below 10 %")
+                    });
+                }
             }
         }
         _ => {}

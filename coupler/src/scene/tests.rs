@@ -303,3 +303,34 @@ fn the_speed_bound_exceeds_every_speed_drag_allows() {
     let bound = r.speed_bound.unwrap();
     assert!(bound >= 10.0 * vt && bound.is_finite(), "{bound} vs {vt}");
 }
+
+#[test]
+fn a_dem_step_beyond_a_tenth_of_the_hertz_time_at_jet_speed_is_unstable() {
+    let (r, rho, e, nu) = (0.5e-3, 2500.0, 1e7, 0.3);
+    let two = vec![sphere(1e-3, rho, 5.0); 2];
+    // a 40 m/s jet: impacts at 40 m/s last th; a DEM step of 0.15 th (still under 20 % of the
+    // Rayleigh time: the speed-free rule passes it)
+    let th = super::numbers::hertz_time(r, rho, e, nu, 40.0);
+    let tr = super::numbers::rayleigh_time(r, rho, e, nu);
+    assert!(0.15 * th < 0.2 * tr, "{th} {tr}");
+    let jet = Scene { fluid_speed: 40.0, dt_dem: 0.15 * th, dt_cfd: 1.5 * th, spheres: two.clone(), ..water() };
+    let r_jet = report(&jet);
+    assert_eq!(kind_of(&r_jet, "DEM step"), Some(Kind::Fine));
+    assert_eq!(kind_of(&r_jet, "DEM step at impact speed"), Some(Kind::Unstable));
+    // the same step in still water: impacts at the terminal speed (~0.15 m/s) last (40 / 0.15)^0.2
+    // ~ 3 times longer
+    let still = Scene { dt_dem: 0.15 * th, dt_cfd: 1.5 * th, spheres: two, ..water() };
+    assert_eq!(kind_of(&report(&still), "DEM step at impact speed"), Some(Kind::Fine));
+}
+
+#[test]
+fn the_hertz_time_has_its_closed_form() {
+    // m_eff = m / 2, r_eff = r / 2, Y_eff = E / (2 (1 - nu^2)): 2.87 (m_eff^2 / (r_eff Y_eff^2 v))^0.2
+    let (r, rho, e, nu, v) = (1.5e-3f64, 2505.0, 1e7, 0.45, 10.0);
+    let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let y = e / (2.0 * (1.0 - nu * nu));
+    let expected = 2.87 * ((m / 2.0).powi(2) / (r / 2.0 * y * y * v)).powf(0.2);
+    assert!((super::numbers::hertz_time(r, rho, e, nu, v) / expected - 1.0).abs() < 1e-12);
+    // v^-1/5: 32 times faster, half the time
+    assert!((super::numbers::hertz_time(r, rho, e, nu, 32.0 * v) / expected - 0.5).abs() < 1e-12);
+}
