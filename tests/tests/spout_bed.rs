@@ -33,6 +33,11 @@ fn a_ci_sized_spout_bed_stays_stable_and_its_check_says_so() {
     assert_eq!(report["status"], "completed");
     assert_eq!(report["spheres"], 2000, "the init script poured 2,000 spheres");
     assert_eq!(report["particles"]["lost"], 0);
+    // flagged before the first step (the scene in run.json): the jet's particle Reynolds number
+    // beyond Di Felice's range and its Courant number beyond 1 (stability_envelope.rs computes both)
+    let kind = |topic: &str| report["scene"]["findings"].as_array().and_then(|a| a.iter().find(|f| f["topic"] == topic)).map(|f| f["kind"].as_str().unwrap_or_default().to_string());
+    assert_eq!(kind("drag law range").as_deref(), Some("warn"), "{}", report["scene"]);
+    assert_eq!(kind("CFD Courant number").as_deref(), Some("warn"), "{}", report["scene"]);
 
     let (header, rows) = series(&out);
     let (vmax, eps, outside, lost, count) = (column(&header, "v_max ["), column(&header, "eps_min_unclamped ["), column(&header, "spheres_outside ["), column(&header, "spheres_lost ["), column(&header, "spheres ["));
