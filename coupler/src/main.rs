@@ -51,8 +51,9 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// Then run short coupled probes (the first tenth of the end time) with every listed
-        /// force and without each non-drag one, and write a pruned case without the negligible
-        /// ones (under --out).
+        /// force (measuring each against drag and weight) and without each non-drag one, write a
+        /// pruned case without those small by both measures (under --out), and run the case's
+        /// check on the case and on the pruned case.
         #[arg(long)]
         probe: bool,
         /// Where the probes go (default: runs/probe-<case>-<date>-<time>).
