@@ -569,3 +569,39 @@ fn each_rank_gets_back_the_forces_of_its_own_rows() {
         assert_eq!(back, c.particle_forces()[rows].as_flattened());
     }
 }
+
+#[test]
+fn measuring_force_magnitudes_changes_no_force_and_sums_each_forces_size() {
+    // the same two steps with and without the force_magnitudes monitor
+    let forces = ["\"DiFeliceDrag\"", "\"Archimedes\"", "\"MeiLift\"", "\"virtualMassForce\""];
+    let run = |measure: bool| {
+        let mut s = spec_with("implicit", "B", &forces);
+        if measure {
+            s.output.monitors.push(crate::case::Monitor::ForceMagnitudes);
+        }
+        let mut c = Coupling::new(&s, mesh(), [0.0, 0.0, -9.81]).unwrap();
+        c.set_coupling_dt(1e-3);
+        let (mut p, f) = scene(&c);
+        p.mass = p.radius.iter().map(|r| 2500.0 * sphere_volume(*r)).collect();
+        c.compute(&p, &f).unwrap();
+        for v in p.v.iter_mut() {
+            v[0] += 0.05;
+        }
+        c.compute(&p, &f).unwrap();
+        (c, p)
+    };
+    let (plain, _) = run(false);
+    let (measured, p) = run(true);
+    assert!(plain.force_magnitudes(&p).is_none());
+    assert_eq!(plain.particle_forces(), measured.particle_forces());
+    assert_eq!(plain.reacting, measured.reacting);
+    let m = measured.force_magnitudes(&p).unwrap();
+    assert_eq!(measured.other_force_words(), ["Archimedes", "MeiLift", "virtualMassForce"]);
+    // Archimedes: rho_f Vp |g| on each sphere in the mesh; weight: m |g| on every sphere
+    let inside: f64 = p.radius.iter().zip(&measured.cell).filter(|(_, c)| c.is_some()).map(|(r, _)| 10.0 * sphere_volume(*r) * 9.81).sum();
+    assert!((m.others[0] / inside - 1.0).abs() < 1e-12, "{} vs {inside}", m.others[0]);
+    let weight: f64 = p.mass.iter().sum::<f64>() * 9.81;
+    assert!((m.weight / weight - 1.0).abs() < 1e-12);
+    let drag: f64 = measured.drag_out.force.iter().map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()).sum();
+    assert!(m.drag == drag && drag > 0.0 && m.others[1] > 0.0 && m.others[2] > 0.0, "{m:?}");
+}
