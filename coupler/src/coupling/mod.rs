@@ -332,7 +332,7 @@ impl Coupling {
         let drag = self.drag_out.force.iter().map(norm).sum();
         // A clump's spheres each hold the whole clump's mass (LIGGGHTS): count the clumps'
         // masses once and the free spheres' own.
-        let free: f64 = p.mass.iter().enumerate().filter(|(i, _)| p.molecule.get(*i).is_none_or(|m| *m < 0)).map(|(_, m)| m).sum();
+        let free: f64 = p.mass.iter().enumerate().filter(|(i, _)| p.molecule.get(*i).map_or(true, |m| *m < 0)).map(|(_, m)| m).sum();
         let weight = (free + p.clumps.mass.iter().sum::<f64>()) * norm(&self.gravity);
         Some(ForceMagnitudes { others, drag, weight })
     }

@@ -87,13 +87,14 @@ impl OtherForces {
                 self.scratch.resize(n, [0.0; 3]);
                 force.add_to(&ctx, &mut self.scratch)?;
                 m[i] = self.scratch.iter().map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()).sum();
-                for (k, s) in self.scratch.iter().enumerate() {
-                    for c in 0..3 {
-                        out.force[k][c] += s[c];
-                        if force.reacts_on_fluid() {
-                            out.reacting[k][c] += s[c];
-                        }
+                let add = |to: &mut [[f64; 3]], from: &[[f64; 3]]| {
+                    for (t, s) in to.iter_mut().zip(from) {
+                        *t = [t[0] + s[0], t[1] + s[1], t[2] + s[2]];
                     }
+                };
+                add(out.force, &self.scratch);
+                if force.reacts_on_fluid() {
+                    add(out.reacting, &self.scratch);
                 }
             } else if force.reacts_on_fluid() {
                 // On the particles, and -F on the fluid explicitly.

@@ -67,7 +67,7 @@ impl MonitorSet {
                         v.push(m.drag);
                         v.push(m.weight);
                     }
-                    None => v.extend(std::iter::repeat_n(f64::NAN, coupling.other_force_words().len() + 2)),
+                    None => v.extend(std::iter::repeat(f64::NAN).take(coupling.other_force_words().len() + 2)),
                 },
             }
         }
