@@ -40,7 +40,14 @@ pub struct ClumpFact {
     pub d_v: f64,
     pub extent: f64,
     pub rho_p: f64,
+    /// Cube root of the cell holding its centre of mass, m, and that cell's volume, m^3.
     pub cell: f64,
+    pub cell_volume: f64,
+    /// Fluid fraction its spheres see (mean over them) and that of its centre's cell.
+    pub eps: f64,
+    pub cell_eps: f64,
+    /// Clump centres in that cell (they share its fluid).
+    pub in_cell: usize,
     pub speed: f64,
 }
 
@@ -114,11 +121,28 @@ pub fn largest_vector_in(path: &Path) -> Option<f64> {
     Some(max)
 }
 
-/// The first numbers after `youngsModulus peratomtype` and `poissonsRatio peratomtype`.
+/// The first numbers after `youngsModulus peratomtype` and `poissonsRatio peratomtype`, in the
+/// script or the files it `include`s (LIGGGHTS reads those relative to its working directory,
+/// the script's own; followed 8 deep at most, against include cycles).
 fn contact_of(script: &Path) -> Option<(f64, f64)> {
-    let text = std::fs::read_to_string(script).ok()?;
+    fn lines_of(file: &Path, depth: usize, out: &mut Vec<String>) {
+        let Ok(text) = std::fs::read_to_string(file) else { return };
+        let dir = file.parent().unwrap_or(Path::new("."));
+        for l in text.lines() {
+            let w: Vec<&str> = l.split('#').next().unwrap_or("").split_whitespace().collect();
+            if w.first() == Some(&"include") && depth < 8 {
+                if let Some(name) = w.get(1) {
+                    lines_of(&dir.join(name), depth + 1, out);
+                }
+            } else {
+                out.push(l.to_string());
+            }
+        }
+    }
+    let mut lines = vec![];
+    lines_of(script, 0, &mut lines);
     let first = |key: &str| -> Option<f64> {
-        text.lines().find_map(|l| {
+        lines.iter().find_map(|l| {
             let w: Vec<&str> = l.split('#').next()?.split_whitespace().collect();
             let i = w.iter().position(|x| *x == key)?;
             w.get(i + 2)?.parse::<f64>().ok().filter(|_| w.get(i + 1) == Some(&"peratomtype"))
@@ -132,7 +156,7 @@ fn contact_of(script: &Path) -> Option<(f64, f64)> {
 pub fn gather(case: &Case, mesh: &PolyMesh, p: &Particles, fluid: Option<&FluidState>, dt_cfd: f64, dt_dem: f64) -> Scene {
     let spec = &case.spec;
     let mut unknown = vec![];
-    let nu = fluid.and_then(|f| f.nu.first().copied()).filter(|n| *n > 0.0).or_else(|| crate::tutorials::settling::read_nu(&case.fluid_dir).ok());
+    let nu = fluid.and_then(|f| f.nu.first().copied()).filter(|n| *n > 0.0).or_else(|| crate::fluid_case::read_nu(&case.fluid_dir).ok());
     let nu = nu.unwrap_or_else(|| {
         unknown.push(format!("kinematic viscosity: not read from {}/constant/transportProperties (taken as 1e-5 m^2/s)", case.fluid_dir.display()));
         1e-5
@@ -249,20 +273,29 @@ pub fn gather(case: &Case, mesh: &PolyMesh, p: &Particles, fluid: Option<&FluidS
     }
     let mut clump_facts = vec![];
     if let Some(kinds) = &kinds {
+        let mut centre_cells = vec![None; p.clumps.len()];
+        locator.locate_many(&p.clumps.xcm, &mut centre_cells);
+        let mut clumps_in = vec![0usize; mesh.n_cells()];
+        for c in centre_cells.iter().flatten() {
+            clumps_in[*c] += 1;
+        }
         for c in 0..p.clumps.len() {
             let Some(kind) = kinds.get((p.clumps.kind[c] as usize).wrapping_sub(1)) else { continue };
             let centroid = kind.props.centroid;
             let reach = kind.template.spheres.iter().map(|s| norm([s.x[0] - centroid[0], s.x[1] - centroid[1], s.x[2] - centroid[2]]) + s.r).fold(0.0, f64::max);
-            let xcm = p.clumps.xcm[c];
-            let mut cell = [None];
-            locator.locate_many(&[xcm], &mut cell);
-            let cell = cell[0].map(|k| vols[k].cbrt()).unwrap_or(f64::NAN);
+            let home = centre_cells[c];
+            let tag = p.clumps.tag[c];
+            let own: Vec<f64> = (0..n).filter(|i| p.molecule.get(*i) == Some(&tag)).filter_map(|i| vf.sphere_eps.get(i).copied()).collect();
             clump_facts.push(ClumpFact {
                 spheres: kind.template.spheres.len(),
                 d_v: kind.props.d_v,
                 extent: 2.0 * reach,
                 rho_p: density(p.clumps.mass.get(c).copied(), kind.props.volume).or(check_density).unwrap_or(2500.0),
-                cell,
+                cell: home.map(|k| vols[k].cbrt()).unwrap_or(f64::NAN),
+                cell_volume: home.map(|k| vols[k]).unwrap_or(f64::NAN),
+                eps: if own.is_empty() { 1.0 } else { own.iter().sum::<f64>() / own.len() as f64 },
+                cell_eps: home.and_then(|k| vf.eps.get(k).copied()).unwrap_or(1.0),
+                in_cell: home.map(|k| clumps_in[k]).unwrap_or(1),
                 speed: norm(p.clumps.vcm[c]),
             });
         }
