@@ -111,6 +111,8 @@ fn scene() -> Scene {
                 a_bs: if k == PER_CLUMP - 1 { 0.0 } else { r.next() },
                 a_f: r.range(0.7, 1.0),
                 s: k as f64 * 0.5,
+                n_perp: 0.0,
+                n_par: 0.0,
                 eps: (eps + r.range(-0.05, 0.05)).clamp(0.35, 1.0),
                 ur: [ur[0] + jitter[0], ur[1] + jitter[1], ur[2] + jitter[2]],
             });

@@ -4,11 +4,12 @@
 //! swarm optimisation of the coefficients against clump drag.
 //!
 //! - [`sample`]: a dataset row as the laws see it (exact shading geometry per orientation);
-//! - [`model`]: which coefficients are free (`full`: 22 of the 24, `full24`, `reduced8`: 8) and their bounds;
+//! - [`model`]: which coefficients are free (`full`: 22 of the 24, `full24`, `reduced8`: 8;
+//!   `neighbour`, `neighbour12`: `full`, `reduced8` times the neighbour factor) and their bounds;
 //! - [`fit`]: the seeded swarm (argmin) and a Nelder-Mead polish;
 //! - [`report`]: error tables, Stokes shape factors of chains, the coefficient file.
 //!
-//! [`calibrate`] runs a whole calibration: both reductions on every sample, then again without
+//! [`calibrate`] runs a whole calibration: every reduction on every sample, then again without
 //! one shape and without one Re range (generalisation), and compares with W = 1,
 //! Hoelzer-Sommerfeld and Ganser.
 
@@ -197,7 +198,10 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     }
     write(&opt.out_dir.join("calibration.csv"), &csv)?;
     let svg = opt.out_dir.join("calibration.svg");
-    let picked: Vec<crate::plot::ParitySeries> = series.into_iter().enumerate().filter(|(k, _)| [0, 1, fitted.len(), fitted.len() + 1].contains(k)).map(|(_, s)| s).collect();
+    // The seed's best form, the neighbour form, W = 1 and Hoelzer-Sommerfeld.
+    let index_of = |r: Reduction| fitted.iter().position(|f| f.reduction == r);
+    let shown: Vec<usize> = [index_of(Reduction::Full24), index_of(Reduction::Neighbour), Some(fitted.len()), Some(fitted.len() + 1)].into_iter().flatten().collect();
+    let picked: Vec<crate::plot::ParitySeries> = series.into_iter().enumerate().filter(|(k, _)| shown.contains(k)).map(|(_, s)| s).collect();
     crate::plot::parity(&svg, "clump Cd: model against fixed-particle CFD (band: +-10 %)", "Cd from CFD", "Cd of the model", &picked).map_err(CalibrateError::Law)?;
     let _ = writeln!(md, "\nPer-sample values: `calibration.csv`; plot: `calibration.svg`.");
     write(&opt.out_dir.join("calibration.md"), &md)?;

@@ -10,7 +10,7 @@ use nalgebra::{Unit, Vector3};
 
 use super::fit::relative_errors;
 use super::sample::Sample;
-use crate::clumps::drag::{ClumpDrag, ShadingCoefficients, COEFFICIENT_LETTERS};
+use crate::clumps::drag::{ClumpDrag, NeighbourCoefficients, ShadingCoefficients, COEFFICIENT_LETTERS};
 use crate::dragcfd::ShapeSpec;
 
 /// A coefficient file in the format [`ShadingCoefficients::from_toml`] reads.
@@ -20,6 +20,12 @@ pub fn coefficient_file(set: &ShadingCoefficients, provenance: &str) -> String {
     let _ = writeln!(t, "provenance = {}", toml::Value::String(provenance.to_string()));
     for l in COEFFICIENT_LETTERS {
         let _ = writeln!(t, "{l} = {:?}", set.get(l));
+    }
+    if let Some(n) = &set.neighbour {
+        let _ = writeln!(t, "# neighbour factor (form `neighbour`, coupler/src/clumps/drag/neighbour_factor.rs)");
+        for (k, v) in NeighbourCoefficients::KEYS.iter().zip(n.values()) {
+            let _ = writeln!(t, "{k} = {v:?}");
+        }
     }
     t
 }

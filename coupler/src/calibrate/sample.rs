@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! A dataset row as the drag laws see it: the clump (d_v, sphericities for the row's flow
 //! direction) and each sphere (its diameter, own Re, a_sh, a_bs, a_f, s from the exact shading
-//! geometry, [`crate::clumps::shading`]), with the reference Cd from CFD.
+//! geometry, [`crate::clumps::shading`], n_perp, n_par from [`crate::clumps::neighbours`]), with the reference Cd from CFD.
 //!
 //! Units: the flow is U = 1, rho = 1, nu = d_v / Re (the CFD case's); lengths are the
 //! template's (laws are scale-free: only Re and the shape enter).
@@ -13,7 +13,7 @@ use nalgebra::{Unit, Vector3};
 
 use crate::clumps::drag::{ClumpDrag, ClumpFlow, SphereFlow};
 use crate::clumps::shading::directional_shading;
-use crate::clumps::ClumpProperties;
+use crate::clumps::{ClumpProperties, NeighbourTensors};
 use crate::dragcfd::{Row, ShapeSpec};
 
 #[derive(Debug, Clone)]
@@ -41,6 +41,7 @@ impl Sample {
         let t = &shape.template;
         let p = ClumpProperties::of(t);
         let sh = directional_shading(t, &p, dir);
+        let neighbours = NeighbourTensors::of(t);
         let u = [dir.x, dir.y, dir.z];
         let nu = p.d_v / re;
         let clump = ClumpFlow { d_v: p.d_v, sphericity: p.sphericity, phi_perp: sh.phi_perp, phi_par: sh.phi_par, eps: 1.0, ur: u, rho_f: 1.0, nu };
@@ -48,7 +49,10 @@ impl Sample {
             .spheres
             .iter()
             .enumerate()
-            .map(|(i, s)| SphereFlow { d: 2.0 * s.r, a_sh: sh.a_sh[i], a_bs: sh.a_bs[i], a_f: p.free_surface_fraction[i], s: sh.s[i], eps: 1.0, ur: u })
+            .map(|(i, s)| {
+                let (n_perp, n_par) = neighbours.sums(i, dir.as_ref());
+                SphereFlow { d: 2.0 * s.r, a_sh: sh.a_sh[i], a_bs: sh.a_bs[i], a_f: p.free_surface_fraction[i], s: sh.s[i], n_perp, n_par, eps: 1.0, ur: u }
+            })
             .collect();
         Sample { shape: shape.tag.clone(), orientation: orientation.into(), re, cd_ref, sphere_cd_ref, clump, spheres }
     }

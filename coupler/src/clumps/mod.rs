@@ -9,6 +9,9 @@
 //! - [`shading`]: what a flow direction sees of a clump: per sphere the shaded fraction of its
 //!   frontal area a_sh (and a_bs, the same with the direction reversed), the distance s to the
 //!   leading sphere; for the clump the crosswise and lengthwise sphericity.
+//! - [`neighbours`]: how much a sphere's clump neighbours crowd it across and along a flow
+//!   direction (n_perp, n_par; Stokes-far-field weights d_j / D_ij), which sees spheres side by
+//!   side where the shading fractions cannot.
 //! - [`table`]: [`shading`] precomputed over a grid of body-frame directions, looked up each step.
 //! - [`liggghts`]: the template in its body frame and LIGGGHTS' `particletemplate/multisphere`
 //!   command with the exact mass and inertia; [`report`]: what `tandem clump` prints.
@@ -25,6 +28,7 @@ mod disks;
 pub mod drag;
 pub mod geometry;
 pub mod liggghts;
+pub mod neighbours;
 mod quadrature;
 pub mod report;
 pub mod restitution;
@@ -37,6 +41,7 @@ pub mod template;
 mod test_rng;
 
 pub use geometry::ClumpProperties;
+pub use neighbours::NeighbourTensors;
 pub use shading::DirectionalShading;
 pub use table::ShadingTable;
 pub use template::{ClumpTemplate, TemplateSphere};

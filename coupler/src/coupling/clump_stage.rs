@@ -19,7 +19,7 @@ use crate::clumps::bookkeeping::{Book, FREE};
 use crate::clumps::drag::{ClumpDrag, ClumpFlow, ShapeNeeds, SphereFlow};
 use crate::clumps::resultant::{distribute, Periodicity, Wrench};
 use crate::clumps::table::ShadingTable;
-use crate::clumps::DirectionalShading;
+use crate::clumps::{DirectionalShading, NeighbourTensors};
 use nalgebra::Vector3;
 
 pub(super) struct ClumpStage {
@@ -27,6 +27,8 @@ pub(super) struct ClumpStage {
     needs: ShapeNeeds,
     /// Per clump kind (empty when the law reads no direction-dependent geometry).
     tables: Vec<ShadingTable>,
+    /// Per clump kind, when the law reads the neighbour sums (else empty).
+    neighbours: Vec<NeighbourTensors>,
     /// The fluid velocity is reconstructed (linear), not the implicit term's weighted value.
     reconstructs: bool,
     // scratch, reused
@@ -47,7 +49,8 @@ impl ClumpStage {
         } else {
             vec![]
         };
-        ClumpStage { law, needs, tables, reconstructs, shade: DirectionalShading::default(), spheres: vec![], rows: vec![], k: vec![], x: vec![], w: vec![], loads: vec![] }
+        let neighbours = if needs.neighbours { book.kinds().iter().map(|k| NeighbourTensors::of(&k.template)).collect() } else { vec![] };
+        ClumpStage { law, needs, tables, neighbours, reconstructs, shade: DirectionalShading::default(), spheres: vec![], rows: vec![], k: vec![], x: vec![], w: vec![], loads: vec![] }
     }
 }
 
@@ -104,11 +107,14 @@ impl ClumpStage {
             None => (2.0 * inp.spheres.r[self.rows[0]], 1.0, None),
         };
         let shaded = self.needs.directional || self.needs.shading;
-        let (phi_perp, phi_par) = match (c, shaded) {
-            (Some(c), true) => {
-                let n = Vector3::from(ur).norm();
-                // At zero slip any direction will do: the laws' K is finite there.
-                let dir = if n > 0.0 { book.to_template[c] * (Vector3::from(ur) / n) } else { Vector3::x() };
+        // The slip direction in the template frame; at zero slip any direction will do: the
+        // laws' K is finite there.
+        let dir = c.filter(|_| shaded || self.needs.neighbours).map(|c| {
+            let n = Vector3::from(ur).norm();
+            if n > 0.0 { book.to_template[c] * (Vector3::from(ur) / n) } else { Vector3::x() }
+        });
+        let (phi_perp, phi_par) = match (c, dir, shaded) {
+            (Some(c), Some(dir), true) => {
                 let table = &self.tables[book.kind[c] as usize];
                 if self.needs.shading {
                     table.lookup([dir.x, dir.y, dir.z], &mut self.shade);
@@ -119,7 +125,7 @@ impl ClumpStage {
                     (s.phi_perp, s.phi_par)
                 }
             }
-            (None, true) => (1.0, 1.0),
+            (None, _, true) => (1.0, 1.0),
             _ => (0.0, 0.0),
         };
         let flow = ClumpFlow { d_v, sphericity, phi_perp, phi_par, eps: m.eps, ur, rho_f: inp.rho, nu: m.nu };
@@ -158,8 +164,12 @@ impl ClumpStage {
                         (Some(_), Some(af)) => af[j],
                         _ => 1.0,
                     };
+                    let (n_perp, n_par) = match (c, dir) {
+                        (Some(c), Some(dir)) if self.needs.neighbours => self.neighbours[book.kind[c] as usize].sums(j, &dir),
+                        _ => (0.0, 0.0),
+                    };
                     let ur_i = sub(inp.fluid.uf[i], inp.spheres.v[i]);
-                    self.spheres.push(SphereFlow { d: 2.0 * inp.spheres.r[i], a_sh, a_bs, a_f, s, eps: inp.sphere_eps[i], ur: ur_i });
+                    self.spheres.push(SphereFlow { d: 2.0 * inp.spheres.r[i], a_sh, a_bs, a_f, s, n_perp, n_par, eps: inp.sphere_eps[i], ur: ur_i });
                 }
                 self.k.clear();
                 self.k.resize(self.spheres.len(), 0.0);

@@ -18,6 +18,7 @@ use super::{CheckError, Verdict};
 use crate::case::Case;
 use crate::clumps::drag::{ClumpDrag, ClumpFlow, SphereFlow};
 use crate::clumps::shading::directional_shading;
+use crate::clumps::NeighbourTensors;
 use crate::compare::readers::read_tandem_vtk;
 use crate::drag::{DragInput, DragLaw};
 use crate::models::{self, ForceModel};
@@ -121,6 +122,7 @@ pub fn check(case: &Case, run_dir: &Path, rho_p: f64) -> Result<Verdict, CheckEr
     // The slip of a clump falling in a quiescent fluid points against gravity.
     let dir = Unit::new_normalize(orientation(&rel, &a1).transpose() * (-g));
     let shade = directional_shading(t, p, &dir);
+    let neighbours = NeighbourTensors::of(t);
 
     let flow = |v: f64| ClumpFlow { d_v: p.d_v, sphericity: p.sphericity, phi_perp: shade.phi_perp, phi_par: shade.phi_par, eps: 1.0, ur: [0.0, 0.0, v], rho_f: rho, nu };
     let coefficient = |v: f64| -> f64 {
@@ -128,7 +130,10 @@ pub fn check(case: &Case, run_dir: &Path, rho_p: f64) -> Result<Verdict, CheckEr
             Law::Clump(ClumpDrag::PerClump(l)) => l.coefficient(&flow(v)),
             Law::Clump(ClumpDrag::PerSphere(l)) => {
                 let spheres: Vec<SphereFlow> = (0..t.spheres.len())
-                    .map(|j| SphereFlow { d: 2.0 * t.spheres[j].r, a_sh: shade.a_sh[j], a_bs: shade.a_bs[j], a_f: p.free_surface_fraction[j], s: shade.s[j], eps: 1.0, ur: [0.0, 0.0, v] })
+                    .map(|j| {
+                        let (n_perp, n_par) = neighbours.sums(j, dir.as_ref());
+                        SphereFlow { d: 2.0 * t.spheres[j].r, a_sh: shade.a_sh[j], a_bs: shade.a_bs[j], a_f: p.free_surface_fraction[j], s: shade.s[j], n_perp, n_par, eps: 1.0, ur: [0.0, 0.0, v] }
+                    })
                     .collect();
                 let mut k = vec![0.0; spheres.len()];
                 l.coefficients(&flow(v), &spheres, &mut k);

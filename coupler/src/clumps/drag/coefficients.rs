@@ -9,7 +9,15 @@
 //! A = 1.0
 //! B = 0.6
 //! # ... every letter A..Y except W, numbers
+//! # optional, all four or none: the neighbour factor of form `neighbour`
+//! k_n = 0.4
+//! kappa_n = 2.0
+//! re_n = 7.0
+//! gamma_n = 1.4
 //! ```
+//!
+//! With the four `*_n` keys W is the seed's W times the neighbour factor L
+//! ([`super::NeighbourCoefficients`]), which sees spheres side by side; without them, the seed's W.
 //!
 //! Allowed ranges, checked at load so that W is finite for every input the shading geometry
 //! produces: the exponents of a_sh, a_bs, a_f and s (C, G, I, M, N, Q, U, Y) must be > 0 (those
@@ -22,6 +30,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::neighbour_factor::NeighbourCoefficients;
 use super::ClumpDragError;
 
 /// The letters in the order of the published W (W itself is the factor, not a coefficient).
@@ -38,6 +47,8 @@ const RE_EXPONENTS: [char; 3] = ['D', 'J', 'R'];
 pub struct ShadingCoefficients {
     /// A..Y in the order of [`LETTERS`].
     pub values: [f64; 24],
+    /// The neighbour factor (form `neighbour`), None for the seed's W.
+    pub neighbour: Option<NeighbourCoefficients>,
     /// Where the numbers come from (the file's `provenance`, or the built-in set's label).
     pub provenance: String,
     /// `unity`, `placeholder`, or the file's path.
@@ -76,6 +87,7 @@ impl ShadingCoefficients {
         }
         let set = ShadingCoefficients {
             values,
+            neighbour: None,
             provenance: provenance.into(),
             source: source.into(),
         };
@@ -133,6 +145,7 @@ impl ShadingCoefficients {
         let mut values = [f64::NAN; 24];
         let mut seen = [false; 24];
         let mut provenance = None;
+        let mut neighbour = [None; 4];
         for (key, value) in &table {
             if key == "provenance" {
                 match value.as_str() {
@@ -144,13 +157,22 @@ impl ShadingCoefficients {
                 }
                 continue;
             }
+            if let Some(k) = NeighbourCoefficients::KEYS.iter().position(|n| n == key) {
+                neighbour[k] = Some(match value {
+                    toml::Value::Float(x) => *x,
+                    toml::Value::Integer(n) => *n as f64,
+                    other => return Err(file_err(format!("'{key}' must be a number, got {other}"))),
+                });
+                continue;
+            }
             let letter = match key.chars().collect::<Vec<_>>()[..] {
                 [l] => index(l).map(|i| (l, i)),
                 _ => None,
             };
             let Some((l, i)) = letter else {
                 return Err(file_err(format!(
-                    "unknown key '{key}'; expected 'provenance' and the coefficients A..Y without W"
+                    "unknown key '{key}'; expected 'provenance', the coefficients A..Y without W \
+                     and optionally the neighbour factor's k_n, kappa_n, re_n, gamma_n"
                 )));
             };
             values[i] = match value {
@@ -176,8 +198,20 @@ impl ShadingCoefficients {
         let provenance = provenance.ok_or_else(|| {
             file_err("'provenance' is missing: say where the numbers come from".into())
         })?;
+        let neighbour = match neighbour {
+            [Some(k), Some(kappa), Some(re), Some(gamma)] => Some(NeighbourCoefficients { k, kappa, re, gamma }),
+            [None, None, None, None] => None,
+            given => {
+                let missing: Vec<&str> = NeighbourCoefficients::KEYS.iter().zip(given).filter(|(_, v)| v.is_none()).map(|(k, _)| *k).collect();
+                return Err(file_err(format!(
+                    "the neighbour factor needs all of k_n, kappa_n, re_n, gamma_n or none; missing {}",
+                    missing.join(", ")
+                )));
+            }
+        };
         let set = ShadingCoefficients {
             values,
+            neighbour,
             provenance,
             source: path.display().to_string(),
         };
@@ -185,8 +219,18 @@ impl ShadingCoefficients {
         Ok(set)
     }
 
+    /// The same set with the neighbour factor `n`, checked.
+    pub fn with_neighbour(mut self, n: NeighbourCoefficients) -> Result<Self, ClumpDragError> {
+        self.neighbour = Some(n);
+        self.check(&PathBuf::from(&self.source))?;
+        Ok(self)
+    }
+
     /// The ranges of the module doc.
     fn check(&self, path: &Path) -> Result<(), ClumpDragError> {
+        if let Some((key, msg)) = self.neighbour.as_ref().and_then(|n| n.out_of_range()) {
+            return Err(ClumpDragError::CoefficientFile { path: path.to_path_buf(), msg: format!("'{key}' {msg}") });
+        }
         let bad = |letter: char, msg: String| ClumpDragError::Coefficient {
             path: path.to_path_buf(),
             letter,

@@ -59,6 +59,7 @@ impl PerClumpLaw for GanserClump {
         ShapeNeeds {
             directional: self.dn == NormalDiameter::Projected,
             shading: false,
+            neighbours: false,
         }
     }
     #[inline]

@@ -76,6 +76,7 @@ impl PerClumpLaw for HoelzerSommerfeld {
         ShapeNeeds {
             directional: true,
             shading: false,
+            neighbours: false,
         }
     }
     #[inline]

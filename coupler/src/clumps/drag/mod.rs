@@ -20,7 +20,7 @@
 //! | `HoelzerSommerfeldDrag` | per clump | sphericity, phi_perp, phi_par ([`hoelzer_sommerfeld`]) | `voidage` |
 //! | `GanserClumpDrag` | per clump | sphericity, d_n / d_v = 1/sqrt(phi_perp) ([`ganser`]) | `dn` (`projected`, `isometric`), `voidage` |
 //! | `HaiderLevenspielClumpDrag` | per clump | sphericity ([`haider_levenspiel`]) | `voidage` |
-//! | `MultiSphereDrag` | per sphere | the seed's shading factor W times a sphere curve ([`multi_sphere`]) | `coefficients` (file, `unity`, `placeholder`), `sphere_curve` (`Morrison`, `Clift`, `DallaValle`), `voidage` |
+//! | `MultiSphereDrag` | per sphere | the seed's shading factor W (optionally times the neighbour factor, [`neighbour_factor`]) times a sphere curve ([`multi_sphere`]) | `coefficients` (file, `unity`, `placeholder`), `sphere_curve` (`Morrison`, `Clift`, `DallaValle`), `voidage` |
 //! | `SphereLawDrag` | per sphere | any sphere law of [`crate::drag`] on each sphere ([`sphere_law`]) | `law`, `voidage`, the sphere law's own |
 //!
 //! Reynolds numbers: per clump Re = d_v |ur| / nu with the clump's interstitial slip; per sphere
@@ -33,6 +33,7 @@ pub mod ganser;
 pub mod haider_levenspiel;
 pub mod hoelzer_sommerfeld;
 pub mod multi_sphere;
+mod neighbour_factor;
 mod shading_factor;
 mod sphere_curve;
 pub mod sphere_law;
@@ -47,6 +48,7 @@ pub use ganser::GanserClump;
 pub use haider_levenspiel::HaiderLevenspielClump;
 pub use hoelzer_sommerfeld::HoelzerSommerfeld;
 pub use multi_sphere::MultiSphere;
+pub use neighbour_factor::NeighbourCoefficients;
 pub use shading_factor::{ShadingFactor, ShapeTerms};
 pub use sphere_curve::SphereCurve;
 pub use sphere_law::SphereLaw;
@@ -90,6 +92,10 @@ pub struct SphereFlow {
     pub a_f: f64,
     /// Distance from the clump's leading (most upstream) sphere along the slip, over `d`.
     pub s: f64,
+    /// Neighbour sums across and along the slip ([`crate::clumps::neighbours`]; 0 for a lone
+    /// sphere). Valid when [`ShapeNeeds::neighbours`] is set, else 0.
+    pub n_perp: f64,
+    pub n_par: f64,
     /// Fluid volume fraction at the sphere.
     pub eps: f64,
     /// Slip of the sphere: fluid velocity at the sphere minus the sphere's velocity, m/s.
@@ -103,6 +109,8 @@ pub struct ShapeNeeds {
     pub directional: bool,
     /// a_sh, a_bs and s per sphere ([`SphereFlow`]).
     pub shading: bool,
+    /// n_perp and n_par per sphere ([`SphereFlow`]).
+    pub neighbours: bool,
 }
 
 pub trait PerClumpLaw: Send + Sync + std::fmt::Debug {

@@ -3,8 +3,9 @@
 //!
 //!   F_s = W Cd_s(Re_s) rho/2 |ur_s| ur_s pi/4 d_s^2,   Re_s = d_s |ur_s| / nu
 //!
-//! with W the shading factor ([`ShadingFactor`]) of the sphere's a_sh, a_bs, a_f, s and its
-//! OWN Reynolds number Re_s (sphere diameter, sphere slip; not the clump's), and Cd_s the
+//! with W the shading factor ([`ShadingFactor`]) of the sphere's a_sh, a_bs, a_f, s (times the
+//! neighbour factor of its n_perp, n_par when the coefficient file has one: form `neighbour`,
+//! [`super::neighbour_factor`]) and its OWN Reynolds number Re_s (sphere diameter, sphere slip; not the clump's), and Cd_s the
 //! sphere curve (`sphere_curve`: Morrison as in the seed, Clift, or DallaValle). The clump's
 //! drag is the sum of its spheres' (the coupling step sums forces and torques).
 //!
@@ -108,6 +109,7 @@ impl PerSphereLaw for MultiSphere {
         ShapeNeeds {
             directional: false,
             shading: self.w.reads_shading(),
+            neighbours: self.w.reads_neighbours(),
         }
     }
     fn coefficients(&self, c: &ClumpFlow, spheres: &[SphereFlow], out: &mut [f64]) {
@@ -115,7 +117,7 @@ impl PerSphereLaw for MultiSphere {
         let mut clamped = 0u64;
         for (sp, k) in spheres.iter().zip(out.iter_mut()) {
             let re = sp.d * norm(sp.ur) * self.voidage.slip_scale(sp.eps) / c.nu;
-            let mut w = self.w.eval(re, sp.a_sh, sp.a_bs, sp.a_f, sp.s);
+            let mut w = self.w.eval(re, sp.a_sh, sp.a_bs, sp.a_f, sp.s) * self.w.neighbour_factor(re, sp.n_perp, sp.n_par);
             if w < 0.0 {
                 w = 0.0;
                 clamped += 1;

@@ -16,6 +16,7 @@
 //! rounding error of the geometry (a_sh = -1e-17) cannot turn into powf(negative) = NaN.
 
 use super::coefficients::ShadingCoefficients;
+use super::neighbour_factor::NeighbourCoefficients;
 
 /// x^e for x >= 0, with the exponent's common cases resolved once.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -142,6 +143,8 @@ pub struct ShadingFactor {
     t4: Option<(Power, Affine, Affine)>,
     /// Which bases need their logarithm: Re, a_sh, a_bs, a_f, s.
     ln: [bool; 5],
+    /// The neighbour factor (form `neighbour`), None for the seed's W.
+    neighbour: Option<NeighbourCoefficients>,
 }
 
 impl ShadingFactor {
@@ -186,6 +189,7 @@ impl ShadingFactor {
             ln[3] |= f.needs_ln();
         }
         ShadingFactor {
+            neighbour: coefficients.neighbour,
             coefficients,
             t1,
             t2,
@@ -206,6 +210,18 @@ impl ShadingFactor {
             || self.t2.is_some()
             || self.t3.is_some()
             || self.t4.as_ref().is_some_and(|(_, sh, _)| sh.reads_x())
+    }
+
+    /// Whether W reads the neighbour sums n_perp, n_par (form `neighbour`).
+    pub fn reads_neighbours(&self) -> bool {
+        self.neighbour.is_some()
+    }
+
+    /// The neighbour factor L of a sphere (1 without one: the seed's W). The full W of form
+    /// `neighbour` is [`Self::eval`] times this.
+    #[inline]
+    pub fn neighbour_factor(&self, re: f64, n_perp: f64, n_par: f64) -> f64 {
+        self.neighbour.as_ref().map_or(1.0, |n| n.factor(re, n_perp, n_par))
     }
 
     /// W, which may be negative for a calibration outside its range (the caller decides).

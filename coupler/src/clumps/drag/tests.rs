@@ -205,6 +205,7 @@ fn needs_say_what_each_law_reads() {
     let directional = ShapeNeeds {
         directional: true,
         shading: false,
+        neighbours: false,
     };
     assert_eq!(dir("HoelzerSommerfeldDrag", &[]), directional);
     assert_eq!(dir("GanserClumpDrag", &[]), directional);
@@ -216,6 +217,7 @@ fn needs_say_what_each_law_reads() {
     let shading = ShapeNeeds {
         directional: false,
         shading: true,
+        neighbours: false,
     };
     assert_eq!(
         dir("MultiSphereDrag", &[("coefficients", "unity")]),

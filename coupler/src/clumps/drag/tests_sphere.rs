@@ -31,6 +31,8 @@ fn sphere(d: f64, eps: f64, slip: f64, shading: (f64, f64, f64, f64)) -> SphereF
         a_bs: shading.1,
         a_f: shading.2,
         s: shading.3,
+        n_perp: 0.0,
+        n_par: 0.0,
         eps,
         ur: oblique(slip),
     }
@@ -470,4 +472,38 @@ fn summary_names_the_coefficients_and_their_provenance() {
             && s.contains("DiFelice"),
         "{s}"
     );
+}
+
+#[test]
+fn a_neighbour_file_multiplies_w_by_its_factor_and_asks_for_the_sums() {
+    let dir = scratch("neighbour");
+    let with_factor = "V = 1.0\nk_n = 0.375\nkappa_n = 2\nre_n = 7.0\ngamma_n = 1.4";
+    edited_set(&dir, "n.toml", "V = ", with_factor);
+    let build_with = |file: &str| by_name("MultiSphereDrag", ModelType::A, &params(&[("coefficients", file), ("sphere_curve", "Clift")]), &dir);
+    let law = match build_with("n.toml").unwrap() {
+        ClumpDrag::PerSphere(l) => l,
+        ClumpDrag::PerClump(_) => unreachable!(),
+    };
+    assert!(law.needs().neighbours && law.needs().shading);
+    let seed = MultiSphere::new(ModelType::A, Voidage::None, SphereCurve::Clift, test_set());
+    assert!(!seed.needs().neighbours);
+    // The same sphere with and without neighbours: the ratio of the drags is L of the module
+    // doc, evaluated here at the sphere's own Re.
+    let shading = (0.3, 0.2, 0.9, 1.0);
+    let (d, slip) = (1e-3, 0.05);
+    let alone = sphere(d, 1.0, slip, shading);
+    let crowded = SphereFlow { n_perp: 1.5, n_par: 0.5, ..alone };
+    let re = d * slip / NU;
+    let l = 1.0 / (1.0 + 0.375 * (1.5 + 2.0 * 0.5) / (1.0 + (re / 7.0).powf(1.4)));
+    assert!(rel(k_one(&*law, crowded) / k_one(&*law, alone), l) < 1e-12);
+    // Without neighbours it is the seed's W of the same letters.
+    assert!(rel(k_one(&*law, alone), k_one(&seed, alone)) < 1e-12);
+    // Part of the factor, or out of its range, is refused naming the file and the key.
+    edited_set(&dir, "part.toml", "V = ", "V = 1.0\nk_n = 0.4\nre_n = 7.0");
+    let e = build_with("part.toml").unwrap_err().to_string();
+    assert!(e.contains("part.toml") && e.contains("missing kappa_n, gamma_n"), "{e}");
+    edited_set(&dir, "neg.toml", "V = ", "V = 1.0\nk_n = -0.4\nkappa_n = 2\nre_n = 7.0\ngamma_n = 1.4");
+    let e = build_with("neg.toml").unwrap_err().to_string();
+    assert!(e.contains("neg.toml") && e.contains("'k_n'") && e.contains(">= 0"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
