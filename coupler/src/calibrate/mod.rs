@@ -143,14 +143,20 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     let mut res: Vec<f64> = samples.iter().map(|s| s.re).collect();
     res.sort_by(f64::total_cmp);
     res.dedup();
-    let _ = writeln!(md, "\n## W of a lone sphere (a_sh = a_bs = s = 0, a_f = 1)\n\n| Re | {} |\n|---|{}", fitted.iter().map(|f| f.reduction.word()).collect::<Vec<_>>().join(" | "), "---|".repeat(fitted.len()));
+    let _ = writeln!(md, "\n## W of a lone sphere (a_sh = a_bs = s = 0, a_f = 1, n_perp = n_par = 0)\n\n| Re | {} |\n|---|{}", fitted.iter().map(|f| f.reduction.word()).collect::<Vec<_>>().join(" | "), "---|".repeat(fitted.len()));
     for re in &res {
-        let ws: Vec<String> = fitted.iter().map(|f| format!("{:.4}", ShadingFactor::new(f.set.clone()).eval(*re, 0.0, 0.0, 1.0, 0.0))).collect();
+        let ws: Vec<String> = fitted
+            .iter()
+            .map(|f| {
+                let w = ShadingFactor::new(f.set.clone());
+                format!("{:.4}", w.eval(*re, 0.0, 0.0, 1.0, 0.0) * w.neighbour_factor(*re, 0.0, 0.0))
+            })
+            .collect();
         let _ = writeln!(md, "| {re} | {} |", ws.join(" | "));
     }
 
     // Generalisation: hold out a shape, then a Re range.
-    let _ = writeln!(md, "\n## Generalisation\n\nFitted without the held-out samples, evaluated on them (and on the rest, for comparison).\n\n| held out | W | n fit | RMS fit | n held out | RMS held out (max) | W = 1 on held out | Hoelzer-Sommerfeld on held out |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "\n## Generalisation\n\nFitted without the held-out samples, evaluated on them (and on the rest, for comparison).\n\n| held out | W | n fit | RMS fit | n held out | RMS held out (max) | W = 1 on held out | Hoelzer-Sommerfeld on held out | Ganser on held out |\n|---|---|---|---|---|---|---|---|---|");
     let mut holds: Vec<HeldOut> = Vec::new();
     if let Some(shape) = &opt.hold_out_shape {
         if !samples.iter().any(|s| &s.shape == shape) {
@@ -173,7 +179,8 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
             let e = ErrorStats::of(&relative_errors(&l, &out));
             let e1 = ErrorStats::of(&relative_errors(&unity, &out));
             let eh = ErrorStats::of(&relative_errors(&hs, &out));
-            let _ = writeln!(md, "| {name} | {} | {} | {:.1} % | {} | {:.1} % ({:.1} %) | {:.1} % | {:.1} % |", reduction.word(), keep.len(), 100.0 * r.rms, out.len(), 100.0 * e.rms, 100.0 * e.max, 100.0 * e1.rms, 100.0 * eh.rms);
+            let eg = ErrorStats::of(&relative_errors(&ganser, &out));
+            let _ = writeln!(md, "| {name} | {} | {} | {:.1} % | {} | {:.1} % ({:.1} %) | {:.1} % | {:.1} % | {:.1} % |", reduction.word(), keep.len(), 100.0 * r.rms, out.len(), 100.0 * e.rms, 100.0 * e.max, 100.0 * e1.rms, 100.0 * eh.rms, 100.0 * eg.rms);
             log(&format!("held out {name}, {}: RMS {:.1} % on the held-out samples", reduction.word(), 100.0 * e.rms));
         }
     }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! The coupling step with clumps, on synthetic LIGGGHTS rows: union volume in the cells, the
-//! per-clump force at the centre of mass without a spurious torque, per-sphere shading, and
-//! Newton's third law.
+//! per-clump force at the centre of mass without a spurious torque, per-sphere shading, the
+//! neighbour sums of the neighbour W form, and Newton's third law.
 
 use super::*;
 use crate::clumps::bookkeeping::ClumpKind;
@@ -9,6 +9,7 @@ use crate::clumps::resultant::{clump_resultant, Periodicity, SphereLoad, Wrench}
 use crate::clumps::shapes::{generate, Shape};
 use crate::clumps::{ClumpProperties, ClumpTemplate};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use std::path::Path;
 
 fn mesh() -> PolyMesh {
     PolyMesh::structured_box(Vector3::zeros(), Vector3::new(0.04, 0.04, 0.04), [8, 8, 8]).unwrap()
@@ -203,4 +204,53 @@ fn shaded_spheres_of_a_chain_along_the_slip_feel_less_drag() {
             assert!(k[i] < 0.8 * k[lead], "sphere {i} in the wake: K {} vs leading {}", k[i], k[lead]);
         }
     }
+}
+
+#[test]
+fn the_neighbour_form_sees_spheres_side_by_side_in_the_template_frame() {
+    // An overlapping 3-chain (spacing 0.7 d) turned by 90 degrees about y, so that its template
+    // axis z lies along the world x; the flow along the world z crosses it. Every sphere is
+    // unshaded (a_sh = a_bs = s = 0), so the seed's W cannot tell the middle sphere from the
+    // ends; the neighbour factor can: n_perp = d/D summed = 1/0.7 + 1/1.4 at an end and 2/0.7
+    // in the middle (neighbours.rs). Compared with the same coefficients without the factor,
+    // each sphere's K must be L of its own n_perp at its own Re (eps and model B cancel).
+    let dir = std::env::temp_dir().join(format!("tandem-neighbour-coupling-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let seed_text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/clumps/w_test.toml")).unwrap();
+    let (seed, with) = (dir.join("seed.toml"), dir.join("neighbour.toml"));
+    std::fs::write(&seed, &seed_text).unwrap();
+    std::fs::write(&with, format!("{seed_text}\nk_n = 0.375\nkappa_n = 2.0\nre_n = 7.0\ngamma_n = 1.4\n")).unwrap();
+    let (u, nu, d) = (0.005, 1e-6, 2e-3);
+    let k_of = |file: &Path| {
+        let law = format!("model = \"MultiSphereDrag\"\ncoefficients = \"{}\"", file.display());
+        let mut c = Coupling::with_clumps(&spec(&law, "implicit", "centre"), mesh(), [0.0; 3], setup()).unwrap();
+        let t = generate(Shape::Chain { n: 3 }, 1e-3, 0.7).unwrap();
+        let q = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2);
+        let c0 = Vector3::from(ClumpProperties::of(&t).centroid);
+        let xcm = Vector3::new(0.02, 0.02, 0.02);
+        let mut p = Particles::default();
+        for (j, sp) in t.spheres.iter().enumerate() {
+            let x = xcm + q * (Vector3::from(sp.x) - c0);
+            p.id.push(1 + j as i32);
+            p.radius.push(sp.r);
+            p.x.push([x.x, x.y, x.z]);
+            p.v.push([0.0; 3]);
+            p.molecule.push(1);
+        }
+        let qq = q.quaternion();
+        p.clumps = ClumpState { tag: vec![1], kind: vec![1], xcm: vec![[0.02; 3]], vcm: vec![[0.0; 3]], omega: vec![[0.0; 3]], quat: vec![[qq.w, qq.i, qq.j, qq.k]], mass: vec![1.0] };
+        let nc = c.n_cells();
+        let f = FluidState { u: vec![[0.0, 0.0, u]; nc], nu: vec![nu; nc], p_kinematic: vec![0.0; nc], ..Default::default() };
+        c.compute(&p, &f).unwrap();
+        c.drag_out.k[..3].to_vec()
+    };
+    let (k_seed, k_with) = (k_of(&seed), k_of(&with));
+    let re = d * u / nu;
+    let l = |n_perp: f64| 1.0 / (1.0 + 0.375 * n_perp / (1.0 + (re / 7.0).powf(1.4)));
+    let end = 1.0 / 0.7 + 1.0 / 1.4;
+    for (i, n_perp) in [(0, end), (1, 2.0 / 0.7), (2, end)] {
+        let ratio = k_with[i] / k_seed[i];
+        assert!((ratio - l(n_perp)).abs() < 1e-12, "sphere {i}: K ratio {ratio} vs L {}", l(n_perp));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
