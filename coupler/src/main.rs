@@ -160,6 +160,9 @@ struct CalibrateArgs {
     /// Independent swarms per fit (seeds seed, seed + 1, ...); the best is kept.
     #[arg(long, default_value_t = tandem::calibrate::fit::FitOptions::default().starts)]
     starts: u32,
+    /// Weight of each sphere's drag error in the cost beside the clump's (0: clump Cd only).
+    #[arg(long, default_value_t = tandem::calibrate::fit::FitOptions::default().sphere_weight)]
+    sphere_weight: f64,
 }
 
 #[derive(clap::Args)]
@@ -531,7 +534,7 @@ fn calibrate(a: CalibrateArgs) -> anyhow::Result<()> {
     let opt = CalibrateOptions {
         dataset: a.dataset,
         out_dir: a.out.clone(),
-        fit: FitOptions { curve, seed: a.seed, particles: a.particles, iterations: a.iterations, polish_iterations: a.polish, starts: a.starts, ..FitOptions::default() },
+        fit: FitOptions { curve, seed: a.seed, particles: a.particles, iterations: a.iterations, polish_iterations: a.polish, starts: a.starts, sphere_weight: a.sphere_weight, ..FitOptions::default() },
         hold_out_shape: a.hold_out_shape,
         hold_out_re: a.hold_out_re,
         command,

@@ -3,7 +3,8 @@
 //! reproducible), polished by Nelder-Mead from the swarm's best, of the free W coefficients of a
 //! [`Reduction`] against the CFD drag of a set of samples.
 //!
-//! Cost: the mean over samples of ln(Cd_model / Cd_CFD)^2, Cd_model evaluated by the
+//! Cost: the mean over samples of ln(Cd_model / Cd_CFD)^2 (plus, with a sphere weight, that
+//! weight times the mean squared per-sphere error of [`super::report::sphere_errors`]), Cd_model evaluated by the
 //! `MultiSphereDrag` law itself ([`MultiSphere`], the code a case runs, with its clamp of a
 //! negative W to 0), so the fitted file means in a run what it meant in the fit. Relative, not
 //! absolute, error: Cd spans 0.5 .. 300 over Re 0.1 .. 300 and every Re should count alike.
@@ -40,6 +41,7 @@ struct Objective<'a> {
     samples: &'a [Sample],
     reduction: Reduction,
     curve: SphereCurve,
+    sphere_weight: f64,
 }
 
 impl CostFunction for Objective<'_> {
@@ -47,8 +49,14 @@ impl CostFunction for Objective<'_> {
     type Output = f64;
     fn cost(&self, x: &Vec<f64>) -> Result<f64, ArgminError> {
         let set = self.reduction.coefficients(x, "fit", "fit");
-        let e = relative_errors(&law(set, self.curve), self.samples);
-        Ok(e.iter().map(|v| (1.0 + v).max(1e-3).ln().powi(2)).sum::<f64>() / e.len().max(1) as f64)
+        let l = law(set, self.curve);
+        let e = relative_errors(&l, self.samples);
+        let clump = e.iter().map(|v| (1.0 + v).max(1e-3).ln().powi(2)).sum::<f64>() / e.len().max(1) as f64;
+        if self.sphere_weight == 0.0 {
+            return Ok(clump);
+        }
+        let s = super::report::sphere_errors(&l, self.samples);
+        Ok(clump + self.sphere_weight * s.iter().map(|v| v * v).sum::<f64>() / s.len().max(1) as f64)
     }
 }
 
@@ -65,11 +73,16 @@ pub struct FitOptions {
     pub polish_rounds: u32,
     /// Independent swarms (seeds seed, seed + 1, ...); the best is kept.
     pub starts: u32,
+    /// Weight of the per-sphere term of the cost (0: clump Cd only, the seed's way). The
+    /// per-sphere law splits the drag over the spheres, which clump Cd alone leaves free: a fit
+    /// can trade a sphere clamped at W = 0 against its neighbours (seen: the 26-coefficient
+    /// neighbour form with W < 0 on spheres of the data at Re 100).
+    pub sphere_weight: f64,
 }
 
 impl Default for FitOptions {
     fn default() -> Self {
-        FitOptions { reduction: Reduction::Full, curve: SphereCurve::Clift, seed: 11, particles: 60, iterations: 400, polish_iterations: 3000, polish_rounds: 6, starts: 16 }
+        FitOptions { reduction: Reduction::Full, curve: SphereCurve::Clift, seed: 11, particles: 60, iterations: 400, polish_iterations: 3000, polish_rounds: 6, starts: 16, sphere_weight: 0.0 }
     }
 }
 
@@ -121,7 +134,7 @@ pub fn fit(samples: &[Sample], opt: &FitOptions) -> Result<FitResult, FitError> 
 /// One seeded swarm and its polish.
 fn fit_once(samples: &[Sample], opt: &FitOptions) -> Result<FitResult, FitError> {
     let start = std::time::Instant::now();
-    let problem = || Objective { samples, reduction: opt.reduction, curve: opt.curve };
+    let problem = || Objective { samples, reduction: opt.reduction, curve: opt.curve, sphere_weight: opt.sphere_weight };
     let bounds = opt.reduction.bounds();
     let swarm = ParticleSwarm::new(bounds.clone(), opt.particles).with_rng_generator(StdRng::seed_from_u64(opt.seed));
     let res = Executor::new(problem(), swarm)

@@ -100,7 +100,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     std::fs::create_dir_all(&opt.out_dir).map_err(|source| CalibrateError::Write { path: opt.out_dir.clone(), source })?;
     let curve = opt.fit.curve;
     let mut md = String::new();
-    let _ = writeln!(md, "# Calibration of the multi-sphere shading factor W\n\nDataset: `{}` ({} rows, {} not settled to the Cd tolerance).  \nCommand: `{}`  \nSphere curve: {} (use the files with `sphere_curve = \"{}\"`). {} swarms (seeds {} + k) of {} particles x {} iterations, each polished by Nelder-Mead, {} rounds x {} iterations; the best kept.\n", opt.dataset.display(), rows.len(), unsettled, opt.command, curve.word(), curve.word(), opt.fit.starts, opt.fit.seed, opt.fit.particles, opt.fit.iterations, opt.fit.polish_rounds, opt.fit.polish_iterations);
+    let _ = writeln!(md, "# Calibration of the multi-sphere shading factor W\n\nDataset: `{}` ({} rows, {} not settled to the Cd tolerance).  \nCommand: `{}`  \nSphere curve: {} (use the files with `sphere_curve = \"{}\"`). {} swarms (seeds {} + k) of {} particles x {} iterations, each polished by Nelder-Mead, {} rounds x {} iterations; the best kept. Sphere weight {} (0: the cost is the clump Cd only).\n", opt.dataset.display(), rows.len(), unsettled, opt.command, curve.word(), curve.word(), opt.fit.starts, opt.fit.seed, opt.fit.particles, opt.fit.iterations, opt.fit.polish_rounds, opt.fit.polish_iterations, opt.fit.sphere_weight);
 
     // Fits on all samples.
     let mut fitted = Vec::new();
@@ -153,6 +153,21 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
             })
             .collect();
         let _ = writeln!(md, "| {re} | {} |", ws.join(" | "));
+    }
+
+    // The split over the spheres, which the fit (on clump Cd) never sees.
+    let _ = writeln!(md, "\n## Drag of each sphere\n\nThe fit sees only the clump's drag; the CFD also gives each sphere's. Error of each sphere's drag, (F_model - F_CFD) / (the clump's mean sphere drag from CFD), RMS (max) over the spheres of the rows in %; spheres whose W is clamped to 0 count with their CFD drag as the error.\n\n| law | spheres | RMS (max) |\n|---|---|---|");
+    for (name, l) in laws.iter().filter(|(_, l)| matches!(l, ClumpDrag::PerSphere(_))) {
+        let e = ErrorStats::of(&report::sphere_errors(l, &samples));
+        let _ = writeln!(md, "| {name} | {} | {:.1} % ({:.1} %) |", e.n, 100.0 * e.rms, 100.0 * e.max);
+    }
+
+    // Beyond the data: where a fitted set leaves the range of a drag factor.
+    let probe = report::w_range(&samples, &fitted.iter().map(|f| f.set.clone()).collect::<Vec<_>>(), base)?;
+    let _ = writeln!(md, "\n## W beyond the data\n\nSmallest and largest W (with the neighbour factor) of any sphere over the dataset's shapes and flow directions at clump Re (on d_v) from 0.01 to 1000, the data being at 1-100; the law clamps a negative W to 0 (no drag on that sphere) and counts it.\n\n| Re | {} |\n|---|{}", fitted.iter().map(|f| f.reduction.word()).collect::<Vec<_>>().join(" | "), "---|".repeat(fitted.len()));
+    for (re, ranges) in &probe {
+        let cells: Vec<String> = ranges.iter().map(|(lo, hi)| format!("{lo:.3} .. {hi:.3}")).collect();
+        let _ = writeln!(md, "| {re} | {} |", cells.join(" | "));
     }
 
     // Generalisation: hold out a shape, then a Re range.

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! What a calibration reports: per shape and orientation the error of each law against the CFD
 //! data, the Stokes dynamic shape factors of sphere chains (published values the fit never
-//! sees), W of a lone sphere, and the coefficient file a case reads.
+//! sees), W of a lone sphere, the range of W beyond the data's Re, and the coefficient file a
+//! case reads.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -10,7 +11,7 @@ use nalgebra::{Unit, Vector3};
 
 use super::fit::relative_errors;
 use super::sample::Sample;
-use crate::clumps::drag::{ClumpDrag, NeighbourCoefficients, ShadingCoefficients, COEFFICIENT_LETTERS};
+use crate::clumps::drag::{ClumpDrag, NeighbourCoefficients, ShadingCoefficients, ShadingFactor, COEFFICIENT_LETTERS};
 use crate::dragcfd::ShapeSpec;
 
 /// A coefficient file in the format [`ShadingCoefficients::from_toml`] reads.
@@ -103,4 +104,62 @@ pub fn chain_shape_factor(law: &ClumpDrag, n: usize, re: f64) -> Result<f64, Str
     };
     let (axial, broad) = (kappa(Vector3::z()), kappa(Vector3::x()));
     Ok(3.0 / (1.0 / axial + 2.0 / broad))
+}
+
+/// Clump Reynolds numbers (on d_v) at which [`w_range`] probes the fitted sets.
+pub const PROBE_RE: [f64; 7] = [0.01, 0.1, 1.0, 10.0, 100.0, 300.0, 1000.0];
+
+/// Per Re of [`PROBE_RE`], per coefficient set: the smallest and largest per-sphere W (times
+/// the neighbour factor) over the shapes and flow directions of `samples`, each sphere at its
+/// own Re. Where a set goes negative the law clamps W to 0: a calibration's range of validity.
+pub fn w_range(samples: &[Sample], sets: &[ShadingCoefficients], base: &std::path::Path) -> Result<Vec<(f64, Vec<(f64, f64)>)>, super::CalibrateError> {
+    let mut seen: Vec<(String, String)> = Vec::new();
+    let mut views = Vec::new();
+    for s in samples {
+        let key = (s.shape.clone(), s.orientation.clone());
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        let shape = ShapeSpec::parse(&s.shape, base).map_err(|e| super::CalibrateError::Input(e.to_string()))?;
+        views.push((shape, s.orientation.clone(), Unit::new_normalize(Vector3::from(s.clump.ur))));
+    }
+    let factors: Vec<ShadingFactor> = sets.iter().cloned().map(ShadingFactor::new).collect();
+    Ok(PROBE_RE
+        .iter()
+        .map(|&re| {
+            let mut ranges = vec![(f64::INFINITY, f64::NEG_INFINITY); factors.len()];
+            for (shape, o, dir) in &views {
+                let s = Sample::new(shape, o, dir, re, 1.0, Vec::new());
+                for (i, sp) in s.spheres.iter().enumerate() {
+                    let re_s = s.re_sphere(i);
+                    for (w, r) in factors.iter().zip(ranges.iter_mut()) {
+                        let v = w.eval(re_s, sp.a_sh, sp.a_bs, sp.a_f, sp.s) * w.neighbour_factor(re_s, sp.n_perp, sp.n_par);
+                        *r = (r.0.min(v), r.1.max(v));
+                    }
+                }
+            }
+            (re, ranges)
+        })
+        .collect())
+}
+
+/// Per sphere of every sample with per-sphere CFD drag: (F_model_i - F_CFD_i) / mean_j F_CFD_j,
+/// the error of a per-sphere law's split of the drag over its spheres, as a fraction of the
+/// clump's mean sphere drag (relative to each sphere's own drag, a sphere in a wake at 0.1 of
+/// the mean would dominate). Empty for a per-clump law.
+pub fn sphere_errors(law: &ClumpDrag, samples: &[Sample]) -> Vec<f64> {
+    let ClumpDrag::PerSphere(l) = law else { return Vec::new() };
+    let mut k = Vec::new();
+    let mut out = Vec::new();
+    for s in samples.iter().filter(|s| s.sphere_cd_ref.len() == s.spheres.len()) {
+        k.clear();
+        k.resize(s.spheres.len(), 0.0);
+        l.coefficients(&s.clump, &s.spheres, &mut k);
+        // U = 1, rho = 1 (sample.rs): F = K, F_CFD = Cd 1/2 pi/4 d^2.
+        let f_ref: Vec<f64> = s.spheres.iter().zip(&s.sphere_cd_ref).map(|(sp, cd)| cd * 0.125 * std::f64::consts::PI * sp.d * sp.d).collect();
+        let mean = f_ref.iter().sum::<f64>() / f_ref.len() as f64;
+        out.extend(k.iter().zip(&f_ref).map(|(f, r)| (f - r) / mean));
+    }
+    out
 }

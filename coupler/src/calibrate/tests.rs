@@ -8,7 +8,7 @@ use nalgebra::{Unit, Vector3};
 
 use super::fit::{fit, law, relative_errors, FitOptions};
 use super::model::Reduction;
-use super::report::{chain_shape_factor, coefficient_file, ErrorStats};
+use super::report::{chain_shape_factor, coefficient_file, sphere_errors, w_range, ErrorStats, PROBE_RE};
 use super::sample::Sample;
 use crate::clumps::drag::{ShadingCoefficients, SphereCurve};
 use crate::drag::Clift;
@@ -94,3 +94,34 @@ fn shading_of_a_sample_comes_from_the_exact_geometry() {
 }
 
 
+
+#[test]
+fn the_range_of_w_is_read_over_every_sphere_and_direction() {
+    // chain2 along its axis and across it. Placeholder W = 1 - 0.6 a_sh - 0.1 a_bs, no Re
+    // dependence: along, the leading sphere 0.9, the trailing 0.4; across, both 1.
+    let spec = ShapeSpec::parse("chain2", Path::new(".")).unwrap();
+    let samples = [Sample::new(&spec, "z", &Vector3::z_axis(), 10.0, 1.0, Vec::new()), Sample::new(&spec, "x", &Vector3::x_axis(), 10.0, 1.0, Vec::new())];
+    let r = w_range(&samples, &[ShadingCoefficients::unity(), ShadingCoefficients::placeholder()], Path::new(".")).unwrap();
+    assert_eq!(r.len(), PROBE_RE.len());
+    for (_, ranges) in r {
+        assert_eq!(ranges[0], (1.0, 1.0));
+        assert!((ranges[1].0 - 0.4).abs() < 1e-12 && (ranges[1].1 - 1.0).abs() < 1e-12, "{ranges:?}");
+    }
+}
+
+#[test]
+fn sphere_errors_compare_each_sphere_with_the_mean_sphere_drag() {
+    // chain2 along z at Re 10 with W = 1: both spheres get the lone-sphere drag F0 (Clift at
+    // their Re); given CFD drags of 0.8 F0 and 0.4 F0 (mean 0.6 F0), the errors are
+    // (1 - 0.8) / 0.6 and (1 - 0.4) / 0.6.
+    let spec = ShapeSpec::parse("chain2", Path::new(".")).unwrap();
+    let mut s = Sample::new(&spec, "z", &Vector3::z_axis(), 10.0, 1.0, Vec::new());
+    let cd0 = Clift::cd_re(s.re_sphere(0)) / s.re_sphere(0);
+    s.sphere_cd_ref = vec![0.8 * cd0, 0.4 * cd0];
+    let e = sphere_errors(&law(ShadingCoefficients::unity(), SphereCurve::Clift), &[s.clone()]);
+    assert_eq!(e.len(), 2);
+    assert!((e[0] - 0.2 / 0.6).abs() < 1e-12 && (e[1] - 0.6 / 0.6).abs() < 1e-12, "{e:?}");
+    // Rows without per-sphere data are skipped.
+    s.sphere_cd_ref.clear();
+    assert!(sphere_errors(&law(ShadingCoefficients::unity(), SphereCurve::Clift), &[s]).is_empty());
+}
