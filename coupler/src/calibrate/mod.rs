@@ -109,10 +109,11 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
         let r = fit(&samples, &o)?;
         let file = opt.out_dir.join(format!("multisphere-{}.toml", reduction.word()));
         let provenance = format!(
-            "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 simpleFoam, {}); RMS relative error {:.2} %. Command: {}",
+            "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd{} of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 simpleFoam, {}); RMS relative error {:.2} %. Command: {}",
             reduction.word(),
             reduction.n_free(),
             o.seed,
+            if o.sphere_weight == 0.0 { String::new() } else { format!(" and each sphere's drag (sphere weight {})", o.sphere_weight) },
             curve.word(),
             samples.len(),
             opt.dataset.display(),
