@@ -18,6 +18,7 @@
 //!
 //! With the four `*_n` keys W is the seed's W times the neighbour factor L
 //! ([`super::NeighbourCoefficients`]), which sees spheres side by side; without them, the seed's W.
+//! Their ranges: k_n, kappa_n >= 0, re_n, gamma_n > 0, finite (L then lies in (0, 1]).
 //!
 //! Allowed ranges, checked at load so that W is finite for every input the shading geometry
 //! produces: the exponents of a_sh, a_bs, a_f and s (C, G, I, M, N, Q, U, Y) must be > 0 (those
