@@ -109,10 +109,13 @@ pub fn chain_shape_factor(law: &ClumpDrag, n: usize, re: f64) -> Result<f64, Str
 /// Clump Reynolds numbers (on d_v) at which [`w_range`] probes the fitted sets.
 pub const PROBE_RE: [f64; 7] = [0.01, 0.1, 1.0, 10.0, 100.0, 300.0, 1000.0];
 
+/// One Re of [`PROBE_RE`] and, per coefficient set, (smallest, largest) W.
+pub type WRange = (f64, Vec<(f64, f64)>);
+
 /// Per Re of [`PROBE_RE`], per coefficient set: the smallest and largest per-sphere W (times
 /// the neighbour factor) over the shapes and flow directions of `samples`, each sphere at its
 /// own Re. Where a set goes negative the law clamps W to 0: a calibration's range of validity.
-pub fn w_range(samples: &[Sample], sets: &[ShadingCoefficients], base: &std::path::Path) -> Result<Vec<(f64, Vec<(f64, f64)>)>, super::CalibrateError> {
+pub fn w_range(samples: &[Sample], sets: &[ShadingCoefficients], base: &std::path::Path) -> Result<Vec<WRange>, super::CalibrateError> {
     let mut seen: Vec<(String, String)> = Vec::new();
     let mut views = Vec::new();
     for s in samples {
