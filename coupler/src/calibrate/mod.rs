@@ -4,11 +4,12 @@
 //! swarm optimisation of the coefficients against clump drag.
 //!
 //! - [`sample`]: a dataset row as the laws see it (exact shading geometry per orientation);
-//! - [`model`]: which coefficients are free (`full`: 22 of the 24, `full24`, `reduced8`: 8) and their bounds;
+//! - [`model`]: which coefficients are free (`full`: 22 of the 24, `full24`, `reduced8`: 8;
+//!   `neighbour`, `neighbour12`: `full`, `reduced8` times the neighbour factor) and their bounds;
 //! - [`fit`]: the seeded swarm (argmin) and a Nelder-Mead polish;
 //! - [`report`]: error tables, Stokes shape factors of chains, the coefficient file.
 //!
-//! [`calibrate`] runs a whole calibration: both reductions on every sample, then again without
+//! [`calibrate`] runs a whole calibration: every reduction on every sample, then again without
 //! one shape and without one Re range (generalisation), and compares with W = 1,
 //! Hoelzer-Sommerfeld and Ganser.
 
@@ -99,7 +100,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     std::fs::create_dir_all(&opt.out_dir).map_err(|source| CalibrateError::Write { path: opt.out_dir.clone(), source })?;
     let curve = opt.fit.curve;
     let mut md = String::new();
-    let _ = writeln!(md, "# Calibration of the multi-sphere shading factor W\n\nDataset: `{}` ({} rows, {} not settled to the Cd tolerance).  \nCommand: `{}`  \nSphere curve: {} (use the files with `sphere_curve = \"{}\"`). {} swarms (seeds {} + k) of {} particles x {} iterations, each polished by Nelder-Mead, {} rounds x {} iterations; the best kept.\n", opt.dataset.display(), rows.len(), unsettled, opt.command, curve.word(), curve.word(), opt.fit.starts, opt.fit.seed, opt.fit.particles, opt.fit.iterations, opt.fit.polish_rounds, opt.fit.polish_iterations);
+    let _ = writeln!(md, "# Calibration of the multi-sphere shading factor W\n\nDataset: `{}` ({} rows, {} not settled to the Cd tolerance).  \nCommand: `{}`  \nSphere curve: {} (use the files with `sphere_curve = \"{}\"`). {} swarms (seeds {} + k) of {} particles x {} iterations, each polished by Nelder-Mead, {} rounds x {} iterations; the best kept. Sphere weight {} (0: the cost is the clump Cd only).\n", opt.dataset.display(), rows.len(), unsettled, opt.command, curve.word(), curve.word(), opt.fit.starts, opt.fit.seed, opt.fit.particles, opt.fit.iterations, opt.fit.polish_rounds, opt.fit.polish_iterations, opt.fit.sphere_weight);
 
     // Fits on all samples.
     let mut fitted = Vec::new();
@@ -108,10 +109,11 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
         let r = fit(&samples, &o)?;
         let file = opt.out_dir.join(format!("multisphere-{}.toml", reduction.word()));
         let provenance = format!(
-            "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 simpleFoam, {}); RMS relative error {:.2} %. Command: {}",
+            "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd{} of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 simpleFoam, {}); RMS relative error {:.2} %. Command: {}",
             reduction.word(),
             reduction.n_free(),
             o.seed,
+            if o.sphere_weight == 0.0 { String::new() } else { format!(" and each sphere's drag (sphere weight {})", o.sphere_weight) },
             curve.word(),
             samples.len(),
             opt.dataset.display(),
@@ -142,14 +144,35 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     let mut res: Vec<f64> = samples.iter().map(|s| s.re).collect();
     res.sort_by(f64::total_cmp);
     res.dedup();
-    let _ = writeln!(md, "\n## W of a lone sphere (a_sh = a_bs = s = 0, a_f = 1)\n\n| Re | {} |\n|---|{}", fitted.iter().map(|f| f.reduction.word()).collect::<Vec<_>>().join(" | "), "---|".repeat(fitted.len()));
+    let _ = writeln!(md, "\n## W of a lone sphere (a_sh = a_bs = s = 0, a_f = 1, n_perp = n_par = 0)\n\n| Re | {} |\n|---|{}", fitted.iter().map(|f| f.reduction.word()).collect::<Vec<_>>().join(" | "), "---|".repeat(fitted.len()));
     for re in &res {
-        let ws: Vec<String> = fitted.iter().map(|f| format!("{:.4}", ShadingFactor::new(f.set.clone()).eval(*re, 0.0, 0.0, 1.0, 0.0))).collect();
+        let ws: Vec<String> = fitted
+            .iter()
+            .map(|f| {
+                let w = ShadingFactor::new(f.set.clone());
+                format!("{:.4}", w.eval(*re, 0.0, 0.0, 1.0, 0.0) * w.neighbour_factor(*re, 0.0, 0.0))
+            })
+            .collect();
         let _ = writeln!(md, "| {re} | {} |", ws.join(" | "));
     }
 
+    // The split over the spheres, which the fit (on clump Cd) never sees.
+    let _ = writeln!(md, "\n## Drag of each sphere\n\nThe fit sees only the clump's drag; the CFD also gives each sphere's. Error of each sphere's drag, (F_model - F_CFD) / (the clump's mean sphere drag from CFD), RMS (max) over the spheres of the rows in %; spheres whose W is clamped to 0 count with their CFD drag as the error.\n\n| law | spheres | RMS (max) |\n|---|---|---|");
+    for (name, l) in laws.iter().filter(|(_, l)| matches!(l, ClumpDrag::PerSphere(_))) {
+        let e = ErrorStats::of(&report::sphere_errors(l, &samples));
+        let _ = writeln!(md, "| {name} | {} | {:.1} % ({:.1} %) |", e.n, 100.0 * e.rms, 100.0 * e.max);
+    }
+
+    // Beyond the data: where a fitted set leaves the range of a drag factor.
+    let probe = report::w_range(&samples, &fitted.iter().map(|f| f.set.clone()).collect::<Vec<_>>(), base)?;
+    let _ = writeln!(md, "\n## W beyond the data\n\nSmallest and largest W (with the neighbour factor) of any sphere over the dataset's shapes and flow directions at clump Re (on d_v) from 0.01 to 1000, the data being at 1-100; the law clamps a negative W to 0 (no drag on that sphere) and counts it.\n\n| Re | {} |\n|---|{}", fitted.iter().map(|f| f.reduction.word()).collect::<Vec<_>>().join(" | "), "---|".repeat(fitted.len()));
+    for (re, ranges) in &probe {
+        let cells: Vec<String> = ranges.iter().map(|(lo, hi)| format!("{lo:.3} .. {hi:.3}")).collect();
+        let _ = writeln!(md, "| {re} | {} |", cells.join(" | "));
+    }
+
     // Generalisation: hold out a shape, then a Re range.
-    let _ = writeln!(md, "\n## Generalisation\n\nFitted without the held-out samples, evaluated on them (and on the rest, for comparison).\n\n| held out | W | n fit | RMS fit | n held out | RMS held out (max) | W = 1 on held out | Hoelzer-Sommerfeld on held out |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "\n## Generalisation\n\nFitted without the held-out samples, evaluated on them (and on the rest, for comparison).\n\n| held out | W | n fit | RMS fit | n held out | RMS held out (max) | W = 1 on held out | Hoelzer-Sommerfeld on held out | Ganser on held out |\n|---|---|---|---|---|---|---|---|---|");
     let mut holds: Vec<HeldOut> = Vec::new();
     if let Some(shape) = &opt.hold_out_shape {
         if !samples.iter().any(|s| &s.shape == shape) {
@@ -172,7 +195,8 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
             let e = ErrorStats::of(&relative_errors(&l, &out));
             let e1 = ErrorStats::of(&relative_errors(&unity, &out));
             let eh = ErrorStats::of(&relative_errors(&hs, &out));
-            let _ = writeln!(md, "| {name} | {} | {} | {:.1} % | {} | {:.1} % ({:.1} %) | {:.1} % | {:.1} % |", reduction.word(), keep.len(), 100.0 * r.rms, out.len(), 100.0 * e.rms, 100.0 * e.max, 100.0 * e1.rms, 100.0 * eh.rms);
+            let eg = ErrorStats::of(&relative_errors(&ganser, &out));
+            let _ = writeln!(md, "| {name} | {} | {} | {:.1} % | {} | {:.1} % ({:.1} %) | {:.1} % | {:.1} % | {:.1} % |", reduction.word(), keep.len(), 100.0 * r.rms, out.len(), 100.0 * e.rms, 100.0 * e.max, 100.0 * e1.rms, 100.0 * eh.rms, 100.0 * eg.rms);
             log(&format!("held out {name}, {}: RMS {:.1} % on the held-out samples", reduction.word(), 100.0 * e.rms));
         }
     }
@@ -197,7 +221,10 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     }
     write(&opt.out_dir.join("calibration.csv"), &csv)?;
     let svg = opt.out_dir.join("calibration.svg");
-    let picked: Vec<crate::plot::ParitySeries> = series.into_iter().enumerate().filter(|(k, _)| [0, 1, fitted.len(), fitted.len() + 1].contains(k)).map(|(_, s)| s).collect();
+    // The seed's best form, the neighbour form, W = 1 and Hoelzer-Sommerfeld.
+    let index_of = |r: Reduction| fitted.iter().position(|f| f.reduction == r);
+    let shown: Vec<usize> = [index_of(Reduction::Full24), index_of(Reduction::Neighbour), Some(fitted.len()), Some(fitted.len() + 1)].into_iter().flatten().collect();
+    let picked: Vec<crate::plot::ParitySeries> = series.into_iter().enumerate().filter(|(k, _)| shown.contains(k)).map(|(_, s)| s).collect();
     crate::plot::parity(&svg, "clump Cd: model against fixed-particle CFD (band: +-10 %)", "Cd from CFD", "Cd of the model", &picked).map_err(CalibrateError::Law)?;
     let _ = writeln!(md, "\nPer-sample values: `calibration.csv`; plot: `calibration.svg`.");
     write(&opt.out_dir.join("calibration.md"), &md)?;
