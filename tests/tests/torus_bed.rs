@@ -13,12 +13,12 @@ const SPOUT: f64 = 0.8;
 
 #[test]
 fn a_ci_sized_torus_bed_stays_stable_and_its_averaged_distribution_is_where_the_bed_is() {
-    let coefficients = repo_root().join("data/dragcfd/fit/multisphere-full24.toml");
+    let coefficients = repo_root().join("data/dragcfd/fit-spheres/multisphere-neighbour.toml");
     let case = tutorial_copy(
         "torus-ci",
         "torusBed",
         "ci.toml",
-        &[("\"../../data/dragcfd/fit/multisphere-full24.toml\"", &format!("\"{}\"", coefficients.display()))],
+        &[("\"../../data/dragcfd/fit-spheres/multisphere-neighbour.toml\"", &format!("\"{}\"", coefficients.display()))],
     );
     let out = scratch("torus-ci-run").join("run");
     let o = tandem(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
