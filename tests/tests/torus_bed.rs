@@ -2,7 +2,7 @@
 //! The torus bed (tutorials/torusBed) at CI size on the real codes: 60 tori of 12 spheres
 //! (fix multisphere) poured and settled by the init script, then 0.05 s of water through the
 //! spout (0.8 m/s) and the background (0.02 m/s), kOmegaSST in tandemPisoFoam, multi-sphere drag
-//! with the calibrated coefficients and a swarm correction. Asserts stability from the run's
+//! (placeholder W) with a swarm correction. Asserts stability from the run's
 //! files (nothing non-finite, 0 < eps <= 1, no sphere lost, no particle faster than the spout's
 //! water) and the time-averaged particle distribution against bounds set by the bed's volume.
 
@@ -13,13 +13,7 @@ const SPOUT: f64 = 0.8;
 
 #[test]
 fn a_ci_sized_torus_bed_stays_stable_and_its_averaged_distribution_is_where_the_bed_is() {
-    let coefficients = repo_root().join("data/dragcfd/fit-spheres/multisphere-neighbour.toml");
-    let case = tutorial_copy(
-        "torus-ci",
-        "torusBed",
-        "ci.toml",
-        &[("\"../../data/dragcfd/fit-spheres/multisphere-neighbour.toml\"", &format!("\"{}\"", coefficients.display()))],
-    );
+    let case = tutorial_copy("torus-ci", "torusBed", "ci.toml", &[]);
     let out = scratch("torus-ci-run").join("run");
     let o = tandem(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
     let t = text(&o);
