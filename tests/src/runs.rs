@@ -91,6 +91,30 @@ pub fn wait_exit(child: &mut Child, limit: Duration) -> (std::process::ExitStatu
     }
 }
 
+/// SIGKILLs `victim` (a peer process of `run`) and waits for tandem to exit: asserts that it
+/// failed within `notice` and returns its stderr (printed) for the caller's message checks.
+pub fn kill_and_expect_failure(run: &mut Background, victim: u32, notice: Duration, what: &str) -> String {
+    // SAFETY: plain kill(2) of a process the caller found by its command line and environment.
+    assert_eq!(unsafe { libc::kill(victim as i32, libc::SIGKILL) }, 0);
+    let (status, took) = wait_exit(&mut run.child, Duration::from_secs(30));
+    let err = std::fs::read_to_string(&run.stderr).unwrap();
+    println!("{err}\n(exit after {took:?})");
+    assert!(!status.success(), "tandem must fail when {what} dies");
+    assert!(took < notice, "tandem took {took:?} to notice");
+    err
+}
+
+/// After a failed run: run.json says so, and neither a process of the run nor a shared-memory
+/// segment of tandem (pid `tandem_pid`) is left.
+pub fn assert_failed_and_nothing_left(out: &Path, tandem_pid: u32) {
+    assert_eq!(report(out)["status"], "failed");
+    std::thread::sleep(Duration::from_millis(300));
+    let left = processes_with(out.to_str().unwrap());
+    assert!(left.is_empty(), "processes left behind: {left:?}");
+    let segs = segments_of(tandem_pid);
+    assert!(segs.is_empty(), "shared-memory segments left behind: {segs:?}");
+}
+
 pub fn report(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap()
 }

@@ -224,23 +224,12 @@ fn a_dying_fluid_rank_ends_the_run_naming_it_and_leaves_nothing_behind() {
     let tandem_pid = run.child.id();
     wait_for_rows(&out, 10);
     let victim = fluid_rank_pid(&out, 1);
-    // SAFETY: plain kill(2) of a process this test found by its command line and environment.
-    assert_eq!(unsafe { libc::kill(victim as i32, libc::SIGKILL) }, 0);
-    let (status, took) = wait_exit(&mut run.child, Duration::from_secs(30));
-    let err = std::fs::read_to_string(&run.stderr).unwrap();
-    println!("{err}\n(exit after {took:?})");
-    assert!(!status.success(), "tandem must fail when an OpenFOAM rank dies");
-    assert!(took < Duration::from_secs(8), "tandem took {took:?} to notice");
+    let err = kill_and_expect_failure(&mut run, victim, Duration::from_secs(8), "an OpenFOAM rank");
     assert!(err.contains("OpenFOAM (tandemPisoFoam), MPI rank 1 of 2 died"), "message does not name the code and the rank:\n{err}");
     // mpirun's note in the log tail gives the rank's exit status.
     assert!(err.contains("signal 9"), "message does not give the exit status:\n{err}");
     assert!(err.contains("last lines of "), "message has no log tail:\n{err}");
-    assert_eq!(report(&out)["status"], "failed");
-    std::thread::sleep(Duration::from_millis(300));
-    let left = processes_with(out.to_str().unwrap());
-    assert!(left.is_empty(), "processes left behind: {left:?}");
-    let segs = segments_of(tandem_pid);
-    assert!(segs.is_empty(), "shared-memory segments left behind: {segs:?}");
+    assert_failed_and_nothing_left(&out, tandem_pid);
 }
 
 /// As tests/tests/resume.rs, decomposed: the resume state's fluid time directory is in

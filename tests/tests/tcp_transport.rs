@@ -87,22 +87,14 @@ fn a_peer_killed_over_tcp_ends_the_run_naming_it_and_leaves_nothing() {
     with_transport(&case, "\"tcp\"");
     let out = root_of(&case).join("run");
     let mut run = start(&case, &out);
+    let tandem_pid = run.child.id();
     wait_for_rows(&out, 10);
     let victim = peer_pid(&out, "tandemPisoFoam");
-    // SAFETY: plain kill(2) of the OpenFOAM process this test found by its command line.
-    assert_eq!(unsafe { libc::kill(victim as i32, libc::SIGKILL) }, 0);
-    let (status, took) = wait_exit(&mut run.child, Duration::from_secs(30));
-    let err = std::fs::read_to_string(&run.stderr).unwrap();
-    println!("{err}\n(exit after {took:?})");
-    assert!(!status.success(), "tandem must fail when OpenFOAM dies");
     // Seconds: EOF on its TCP connection is immediate; the rest is the exit grace and the stop
     // of LIGGGHTS (the shared-memory fault tests allow the same 8 s).
-    assert!(took < Duration::from_secs(8), "tandem took {took:?} to notice");
+    let err = kill_and_expect_failure(&mut run, victim, Duration::from_secs(8), "OpenFOAM");
     assert!(err.contains("OpenFOAM (tandemPisoFoam) died") && err.contains("signal: 9"), "message does not name the peer and its death:\n{err}");
-    assert_eq!(report(&out)["status"], "failed");
-    std::thread::sleep(Duration::from_millis(300));
-    let left = processes_with(out.to_str().unwrap());
-    assert!(left.is_empty(), "processes left behind: {left:?}");
+    assert_failed_and_nothing_left(&out, tandem_pid);
 }
 
 #[test]
