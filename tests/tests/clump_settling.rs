@@ -57,6 +57,7 @@ fn a_torus_rebuilt_with_twice_the_spheres_settles_as_its_own_law_says_and_faster
     let r = report(&out24);
     assert_eq!(r["spheres"], 24);
     assert!(r["translations"].as_array().unwrap().iter().any(|x| x.as_str().unwrap().contains("torus12-n24.multisphere (24 spheres")), "{r}");
+    assert!(r["translations"].as_array().unwrap().iter().any(|x| x.as_str().unwrap().contains("dem.max_spheres") && x.as_str().unwrap().contains("clumps.resolution = 2")), "{r}");
     assert!(terminal(&out24) > terminal(&out12), "{} vs {}", terminal(&out24), terminal(&out12));
 }
 

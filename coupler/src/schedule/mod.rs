@@ -302,7 +302,11 @@ fn drive(
     let ranks = spec.dem.ranks;
     // dem.max_spheres counts the script's spheres; clumps.resolution multiplies them
     let capacity = match spec.clumps.as_ref().and_then(|c| c.resolution) {
-        Some(f) if f > 1.0 => (spec.dem.max_spheres as f64 * f).ceil() as usize,
+        Some(f) if f > 1.0 => {
+            let c = (spec.dem.max_spheres as f64 * f).ceil() as usize;
+            report.translations.push(format!("dem.max_spheres {} -> {c} rows per DEM channel (clumps.resolution = {f})", spec.dem.max_spheres));
+            c
+        }
         _ => spec.dem.max_spheres,
     };
     let dem_base = peer::unique_segment_name("dem");
