@@ -494,14 +494,7 @@ fn drive(
         Some(_) => None,
     };
     if opts.scene_only {
-        dem.stop(startup)?;
-        if let Some(fluid) = fluid.as_mut() {
-            fluid.stop(startup)?;
-            if fluid.is_decomposed() {
-                let (_, reconstruct_par) = fluid_ranks::find_tools()?;
-                fluid_ranks::reconstruct(&dir.fluid, fluid_n, &reconstruct_par)?;
-            }
-        }
+        stop_peers(&mut dem, fluid.as_mut(), startup, &dir.fluid, fluid_n)?;
         return Ok(scene);
     }
     let speed_bound = scene.as_ref().and_then(|s| s.speed_bound).filter(|b| *b > 0.0 && !particles.is_empty());
@@ -632,14 +625,7 @@ fn drive(
             timed(&mut timers.dem, || dem.execute(&c.command, interrupt))?;
         }
     }
-    dem.stop(startup)?;
-    if let Some(fluid) = fluid.as_mut() {
-        fluid.stop(startup)?;
-        if fluid.is_decomposed() {
-            let (_, reconstruct_par) = fluid_ranks::find_tools()?;
-            fluid_ranks::reconstruct(&dir.fluid, fluid_n, &reconstruct_par)?;
-        }
-    }
+    stop_peers(&mut dem, fluid.as_mut(), startup, &dir.fluid, fluid_n)?;
     if spec.output.fluid_vtk && fluid.is_some() {
         fluid_start::foam_to_vtk(&dir.fluid)?;
     }
@@ -651,6 +637,20 @@ const FLUID_LABEL: &str = "OpenFOAM (tandemPisoFoam)";
 /// One CFD step: tandem's inputs checked (written at `input_time`), the step, the fluid read back
 /// and checked; the fluid's time after it and whether it wrote a time directory.
 #[allow(clippy::too_many_arguments)]
+/// Stops both codes at the end of a run (or of a scene's look at the first state); a decomposed
+/// fluid's results are reconstructed so that the run directory reads like a serial run's.
+fn stop_peers(dem: &mut Ranks, fluid: Option<&mut FluidPeer>, limit: Duration, fluid_dir: &Path, fluid_n: usize) -> Result<(), RunError> {
+    dem.stop(limit)?;
+    if let Some(fluid) = fluid {
+        fluid.stop(limit)?;
+        if fluid.is_decomposed() {
+            let (_, reconstruct_par) = fluid_ranks::find_tools()?;
+            fluid_ranks::reconstruct(fluid_dir, fluid_n, &reconstruct_par)?;
+        }
+    }
+    Ok(())
+}
+
 fn step_fluid(
     fluid: &mut FluidPeer,
     k: u64,
