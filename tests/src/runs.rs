@@ -115,6 +115,23 @@ pub fn assert_failed_and_nothing_left(out: &Path, tandem_pid: u32) {
     assert!(segs.is_empty(), "shared-memory segments left behind: {segs:?}");
 }
 
+/// `tandem run CASE --out OUT` with an empty PATH and `var` pointing at a missing program: how a
+/// machine without a tool (mpirun, decomposePar) meets a case that needs it. Returns the output
+/// (printed).
+pub fn run_without_tool(case: &Path, out: &Path, var: &str) -> (Output, String) {
+    let empty = root_of(case).join("empty-path");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = Command::new(bin("tandem"))
+        .args(["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"])
+        .env("PATH", &empty)
+        .env(var, "/nonexistent/tool")
+        .output()
+        .unwrap();
+    let t = text(&o);
+    println!("{t}");
+    (o, t)
+}
+
 pub fn report(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap()
 }

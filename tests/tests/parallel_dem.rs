@@ -80,16 +80,7 @@ fn a_grid_that_does_not_fit_the_ranks_is_refused_before_the_run() {
 fn a_missing_mpirun_is_refused_before_the_run() {
     let case = four_spheres("par-mpirun", "0.05", 2, "processors      1 2 1");
     let out = root_of(&case).join("run");
-    let empty = root_of(&case).join("empty-path");
-    std::fs::create_dir_all(&empty).unwrap();
-    let o = std::process::Command::new(bin("tandem"))
-        .args(["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"])
-        .env("PATH", &empty)
-        .env("TANDEM_MPIRUN", "/nonexistent/mpirun")
-        .output()
-        .unwrap();
-    let t = text(&o);
-    println!("{t}");
+    let (o, t) = run_without_tool(&case, &out, "TANDEM_MPIRUN");
     assert!(!o.status.success());
     assert!(t.contains("mpirun") && t.contains("TANDEM_MPIRUN") && t.contains("openmpi-bin"), "{t}");
     assert!(!out.exists(), "refused before the run: no run directory");

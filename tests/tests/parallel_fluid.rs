@@ -188,16 +188,7 @@ fn a_decomposition_for_other_ranks_is_refused_before_the_run() {
 fn a_missing_decompose_par_is_refused_before_the_run() {
     let case = four_spheres("pf-nodecompose", "0.03", 2, 1);
     let out = root_of(&case).join("run");
-    let empty = root_of(&case).join("empty-path");
-    std::fs::create_dir_all(&empty).unwrap();
-    let o = std::process::Command::new(bin("tandem"))
-        .args(["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"])
-        .env("PATH", &empty)
-        .env("TANDEM_DECOMPOSEPAR", "/nonexistent/decomposePar")
-        .output()
-        .unwrap();
-    let t = text(&o);
-    println!("{t}");
+    let (o, t) = run_without_tool(&case, &out, "TANDEM_DECOMPOSEPAR");
     assert!(!o.status.success());
     assert!(t.contains("decomposePar") && t.contains("TANDEM_DECOMPOSEPAR") && t.contains("openfoam"), "{t}");
     assert!(!out.exists(), "refused before the run: no run directory");
