@@ -35,7 +35,10 @@ fn assert_log_tail(err: &str, code_line: &str) {
     let log = Path::new(rest.split(":\n").next().unwrap_or_else(|| panic!("no log path after 'last lines of':\n{err}")));
     let shown: Vec<&str> = rest.lines().skip(1).take_while(|l| l.starts_with("  | ")).map(|l| &l[4..]).collect();
     assert!(!shown.is_empty(), "the log tail shows no line:\n{err}");
-    let written = std::fs::read_to_string(log).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
+    // Lossy like tandem's own tail: LIGGGHTS's error path can print a freed buffer after its ERROR line
+    // (seen in CI: "\u{fffd}@\u{fffd}Z (./src/input.cpp:259)"), so a log need not be UTF-8.
+    let bytes = std::fs::read(log).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
+    let written = String::from_utf8_lossy(&bytes);
     let lines: Vec<&str> = written.lines().filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(shown.last(), lines.last(), "the tail does not end with the log's last line ({}):\n{err}", log.display());
     for l in shown.iter().filter(|l| **l != "...") {

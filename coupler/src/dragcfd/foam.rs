@@ -21,9 +21,9 @@ pub enum FoamError {
     Io { path: PathBuf, source: std::io::Error },
 }
 
-/// The last `n` lines of a file (empty when unreadable).
+/// The last `n` lines of a file (empty when unreadable; lossy, as a log need not be UTF-8).
 pub fn tail(path: &Path, n: usize) -> String {
-    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let text = std::fs::read(path).map(|b| String::from_utf8_lossy(&b).into_owned()).unwrap_or_default();
     let lines: Vec<&str> = text.lines().collect();
     lines[lines.len().saturating_sub(n)..].join("\n")
 }
