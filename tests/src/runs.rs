@@ -113,6 +113,26 @@ pub fn assert_failed_and_nothing_left(out: &Path, tandem_pid: u32) {
     assert!(left.is_empty(), "processes left behind: {left:?}");
     let segs = segments_of(tandem_pid);
     assert!(segs.is_empty(), "shared-memory segments left behind: {segs:?}");
+    let mpi = open_mpi_files_of(out);
+    assert!(mpi.is_empty(), "Open MPI shared-memory files of this run left behind: {mpi:?}");
+}
+
+/// Open MPI's per-rank shared-memory files (`vader_segment.<host>.<job>.<rank>`) left in /dev/shm
+/// itself since the run directory `out` was made. tandem points its ranks at a directory of its
+/// own (`tandem-<pid>-mpi-...`, which `segments_of` covers); a file here is one that escaped it.
+pub fn open_mpi_files_of(out: &Path) -> Vec<String> {
+    let since = std::fs::metadata(out).and_then(|m| m.created()).ok();
+    std::fs::read_dir("/dev/shm")
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("vader_segment."))
+        .filter(|e| match (since, e.metadata().and_then(|m| m.modified())) {
+            (Some(s), Ok(m)) => m >= s,
+            _ => true,
+        })
+        .map(|e| e.path().display().to_string())
+        .collect()
 }
 
 /// `tandem run CASE --out OUT` with an empty PATH and `var` pointing at a missing program: how a

@@ -257,8 +257,14 @@ fn a_killed_decomposed_run_resumes() {
     assert_eq!(report(&cut)["resume_point"]["coupling_steps"], 50);
     assert!(cut.join("CFD/processor0/0.05").is_dir() && !cut.join("CFD/0.05").exists(), "the state's fluid time is still decomposed");
 
+    // A killed coupler cannot tidy up: its ranks' Open MPI files stay in its scratch directory
+    // until the next run of tandem removes what dead couplers left.
     let (o, t) = run(&["run", "--resume", cut.to_str().unwrap(), "--plain"]);
     assert!(o.status.success(), "resume failed:\n{t}");
+    let left = segments_of(coupler);
+    assert!(left.is_empty(), "the killed coupler's shared memory outlived the next run: {left:?}");
+    let mpi = open_mpi_files_of(&cut);
+    assert!(mpi.is_empty(), "Open MPI files outside tandem's scratch directories: {mpi:?}");
     let r = report(&cut);
     assert_eq!(r["status"], "completed");
     assert_eq!(r["coupling_steps"], 150);

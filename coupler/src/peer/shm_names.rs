@@ -13,7 +13,8 @@ pub fn unique_segment_name(peer: &str) -> String {
     format!("/{PREFIX}{}-{peer}-{n}-{nanos:x}", std::process::id())
 }
 
-/// Removes `/dev/shm/tandem-<pid>-*` segments whose coupler process no longer exists.
+/// Removes `/dev/shm/tandem-<pid>-*` segments (and Open MPI scratch directories, see
+/// `schedule::mpi_scratch`) whose coupler process no longer exists.
 pub fn remove_stale_segments() -> usize {
     let Ok(dir) = std::fs::read_dir("/dev/shm") else { return 0 };
     let mut removed = 0;
@@ -21,8 +22,12 @@ pub fn remove_stale_segments() -> usize {
         let name = entry.file_name().to_string_lossy().into_owned();
         let Some(rest) = name.strip_prefix(PREFIX) else { continue };
         let Some(pid) = rest.split('-').next().and_then(|p| p.parse::<i32>().ok()) else { continue };
-        let alive = std::path::Path::new(&format!("/proc/{pid}")).exists();
-        if !alive && std::fs::remove_file(entry.path()).is_ok() {
+        if std::path::Path::new(&format!("/proc/{pid}")).exists() {
+            continue;
+        }
+        let path = entry.path();
+        let gone = if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) };
+        if gone.is_ok() {
             removed += 1;
         }
     }

@@ -70,9 +70,11 @@ pub fn find_mpirun() -> Result<PathBuf, crate::binaries::NotFound> {
 /// yielding while idle, because a rank that busy-polls for its neighbour while the neighbour is
 /// descheduled (OpenFOAM, the coupler or another job on its core) made LIGGGHTS' DEM 7x slower
 /// on 2 ranks than on one on this 2-core machine under load; as root Open MPI refuses to start
-/// without --allow-run-as-root.
-pub fn mpirun_args(ranks: usize, bridge: &Path, bridge_args: &[OsString]) -> Vec<OsString> {
+/// without --allow-run-as-root. The ranks' shared-memory files go to `scratch` (see
+/// [`super::mpi_scratch`]: a killed rank's would stay in /dev/shm otherwise).
+pub fn mpirun_args(ranks: usize, scratch: &Path, bridge: &Path, bridge_args: &[OsString]) -> Vec<OsString> {
     let mut a: Vec<OsString> = ["-np", &ranks.to_string(), "--oversubscribe", "--bind-to", "none", "--mca", "mpi_yield_when_idle", "1"].iter().map(OsString::from).collect();
+    a.extend(["--mca".into(), "btl_vader_backing_directory".into(), scratch.as_os_str().to_owned()]);
     // SAFETY: geteuid has no preconditions and cannot fail.
     if unsafe { libc::geteuid() } == 0 {
         a.push("--allow-run-as-root".into());

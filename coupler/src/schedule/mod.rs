@@ -21,6 +21,7 @@ pub mod fluid_ranks;
 mod fluid_start;
 mod heartbeat;
 mod monitors;
+mod mpi_scratch;
 pub use monitors::FORCE_PREFIX;
 pub mod preflight;
 pub mod resume;
@@ -367,6 +368,8 @@ fn drive(
         } | if spec.coupling.solve_flow { 0 } else { flags::NO_FLOW_SOLVE }
             | if resume.is_some() { flags::RESUMED } else { 0 };
     }
+    // Declared before the peers so that they go after them, when the ranks are gone.
+    let (mut fluid_scratch, mut dem_scratch) = (None, None);
     let mut fluid = match (fluid_segs.len(), cells) {
         (0, _) => None,
         (1, None) => {
@@ -377,7 +380,8 @@ fn drive(
             let mpirun = dem_ranks::find_mpirun()?;
             let mut args: Vec<std::ffi::OsString> = vec!["-parallel".into()];
             args.extend(fluid_spec.args.iter().cloned());
-            let ranked = PeerSpec { args: dem_ranks::mpirun_args(fluid_n, &fluid_spec.program, &args), program: mpirun, ..fluid_spec.clone() };
+            let scratch = fluid_scratch.insert(mpi_scratch::MpiScratch::create("fluid").map_err(|e| RunError::Channel(format!("a directory for Open MPI's shared memory: {e}")))?);
+            let ranked = PeerSpec { args: dem_ranks::mpirun_args(fluid_n, scratch.path(), &fluid_spec.program, &args), program: mpirun, ..fluid_spec.clone() };
             let peers = Peer::spawn_ranks(&ranked, fluid_segs, fluid_channel.rendezvous(case, &fluid_base)?, hang.clone(), startup, interrupt)?;
             Some(FluidPeer::new(Ranks::new(format!("{} on {fluid_n} MPI ranks", fluid_spec.label), peers), cells, n_cells))
         }
@@ -387,7 +391,8 @@ fn drive(
         Ranks::new(dem_spec.label.clone(), vec![dem_channel.spawn(case, &dem_spec, seg, hang, startup, interrupt)?])
     } else {
         let mpirun = dem_ranks::find_mpirun()?;
-        let ranked = PeerSpec { args: dem_ranks::mpirun_args(ranks, &dem_spec.program, &dem_spec.args), program: mpirun, ..dem_spec.clone() };
+        let scratch = dem_scratch.insert(mpi_scratch::MpiScratch::create("dem").map_err(|e| RunError::Channel(format!("a directory for Open MPI's shared memory: {e}")))?);
+        let ranked = PeerSpec { args: dem_ranks::mpirun_args(ranks, scratch.path(), &dem_spec.program, &dem_spec.args), program: mpirun, ..dem_spec.clone() };
         Ranks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, dem_channel.rendezvous(case, &dem_base)?, hang, startup, interrupt)?)
     };
     dem.set_substeps(spec.coupling.interval);
