@@ -28,6 +28,9 @@ pub struct LocatorOptions {
     pub max_walk: usize,
     /// Number of nearest centres tested when a walk fails. Default 16.
     pub k_fallback: usize,
+    /// On a convex domain, a point well beyond a boundary face is outside at once, without the
+    /// search (same answer; off only to test that). Default true.
+    pub convex_shortcut: bool,
 }
 
 impl Default for LocatorOptions {
@@ -36,6 +39,7 @@ impl Default for LocatorOptions {
             rel_tol: 1e-9,
             max_walk: 64,
             k_fallback: 16,
+            convex_shortcut: true,
         }
     }
 }
@@ -55,6 +59,9 @@ pub struct CellLocator {
     across: Vec<u32>,
     bounds: Aabb,
     bounds_tol: f64,
+    /// The domain is convex (and the cells regular enough for `CellEntry::alone`): a point more
+    /// than that beyond a boundary face plane is in no cell.
+    convex: bool,
     opts: LocatorOptions,
 }
 
@@ -77,11 +84,26 @@ struct CellEntry {
     start: u32,
     end: u32,
     tol: f64,
+    /// How much deeper than its faces a point must be to be in this cell alone (see
+    /// [`CellLocator::slack`]); INFINITY where the mesh gives no such guarantee.
+    alone: f64,
 }
+
+/// Largest relative amount by which a cell's vertices lie beyond its own face planes (warped
+/// faces, concave cells) for which [`CellLocator::slack`] still vouches for a point's cell: the
+/// cells' plane regions then overlap by no more than about that much.
+const MAX_EXCESS_FOR_SLACK: f64 = 1e-4;
+
+/// How many times the mesh's excess (and tolerance) a point must be inside to be in one cell
+/// alone: plane regions of cells meeting at a vertex at sharp angles overlap by the excess over
+/// the sine of the angle.
+const SLACK_SAFETY: f64 = 100.0;
 
 enum Walk {
     Found(u32),
     Failed,
+    /// Certainly outside the mesh (convex domain, beyond a boundary face).
+    Outside,
 }
 
 impl CellLocator {
@@ -102,6 +124,9 @@ impl CellLocator {
         let mut planes = Vec::new();
         let mut across = Vec::new();
         let (own, nei) = (mesh.owner(), mesh.neighbour());
+        // Largest distance of a cell's vertex beyond one of its own face planes, relative to the
+        // cell size: 0 for convex cells with planar faces.
+        let mut excess: f64 = 0.0;
         for c in 0..n {
             let start = planes.len() as u32;
             for &f in mesh.cell_faces(c) {
@@ -123,12 +148,25 @@ impl CellLocator {
                 planes.push([nrm.x, nrm.y, nrm.z, d]);
                 across.push(other);
             }
-            let tol = opts.rel_tol * mesh.cell_volumes()[c].cbrt();
+            let h = mesh.cell_volumes()[c].cbrt();
+            let tol = opts.rel_tol * h;
             cells.push(CellEntry {
                 start,
                 end: planes.len() as u32,
                 tol,
+                alone: f64::INFINITY,
             });
+            let vertices = mesh.cell_faces(c).iter().flat_map(|&f| mesh.face(f as usize)).map(|&v| mesh.points()[v as usize]);
+            let beyond = vertices.flat_map(|v| planes[start as usize..].iter().map(move |pl| pl[0] * v.x + pl[1] * v.y + pl[2] * v.z - pl[3])).fold(0.0, f64::max);
+            excess = excess.max(if h > 0.0 { beyond / h } else { f64::INFINITY });
+        }
+        // One number for the mesh: a cell's guarantee depends on its neighbours' shapes too.
+        let regular = excess <= MAX_EXCESS_FOR_SLACK;
+        if regular {
+            for e in &mut cells {
+                let h = e.tol / opts.rel_tol;
+                e.alone = SLACK_SAFETY * (2.0 * e.tol + excess * h);
+            }
         }
         let bounds = mesh.bounds();
         CellLocator {
@@ -139,6 +177,7 @@ impl CellLocator {
             across,
             bounds,
             bounds_tol: opts.rel_tol * bounds.diagonal(),
+            convex: opts.convex_shortcut && regular && super::convexity::is_convex(mesh, MAX_EXCESS_FOR_SLACK),
             opts,
         }
     }
@@ -150,6 +189,11 @@ impl CellLocator {
 
     pub fn n_cells(&self) -> usize {
         self.cells.len()
+    }
+
+    /// Whether points beyond a boundary face are known outside without a search.
+    pub fn knows_outside(&self) -> bool {
+        self.convex
     }
 
     /// Largest signed distance of `p` beyond the faces of cell `c` (<= tol means inside), and the
@@ -185,7 +229,7 @@ impl CellLocator {
             }
             let next = self.across[at];
             if next == NO_CELL {
-                return Walk::Failed;
+                return if self.convex && worst > self.cells[c as usize].alone { Walk::Outside } else { Walk::Failed };
             }
             c = next;
         }
@@ -203,6 +247,7 @@ impl CellLocator {
             .item;
         match self.walk(&p, start) {
             Walk::Found(c) => Some(c as usize),
+            Walk::Outside => None,
             Walk::Failed => self.fallback(&p, start),
         }
     }
@@ -212,8 +257,10 @@ impl CellLocator {
     #[inline]
     pub fn locate_with_hint(&self, p: [f64; 3], hint: Option<usize>) -> Option<usize> {
         if let Some(h) = hint.filter(|&h| h < self.n_cells()) {
-            if let Walk::Found(c) = self.walk(&p, h as u32) {
-                return Some(c as usize);
+            match self.walk(&p, h as u32) {
+                Walk::Found(c) => return Some(c as usize),
+                Walk::Outside => return None,
+                Walk::Failed => {}
             }
         }
         self.locate(p)
@@ -222,29 +269,39 @@ impl CellLocator {
     /// The face-plane entries of cell `c` that the ball (`p`, `r`) reaches or crosses, into `out`
     /// (cleared first; degenerate faces, which constrain nothing, are left out). Empty means the
     /// whole ball is inside `c`. With it, [`locate_in_ball`](Self::locate_in_ball) locates points
-    /// of the ball testing only those planes.
-    pub fn ball_planes(&self, p: [f64; 3], r: f64, c: usize, out: &mut Vec<u32>) {
+    /// of the ball testing only those planes. Returns the largest signed distance of `p` to the
+    /// planes left out (NEG_INFINITY when none): no point of the ball is more than that + `r`
+    /// beyond them.
+    pub fn ball_planes(&self, p: [f64; 3], r: f64, c: usize, out: &mut Vec<u32>) -> f64 {
         out.clear();
         let e = self.cells[c];
         // A plane whose centre distance is below -(r + tol) keeps every point of the ball at
         // least tol inside it, far beyond rounding: it cannot decide containment or the walk.
         let reach = -(r + e.tol);
+        let mut left_out = f64::NEG_INFINITY;
         for k in e.start..e.end {
             let pl = &self.planes[k as usize];
             if pl[0] == 0.0 && pl[1] == 0.0 && pl[2] == 0.0 {
                 continue;
             }
-            if pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] - pl[3] >= reach {
+            let s = pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] - pl[3];
+            if s >= reach {
                 out.push(k);
+            } else {
+                left_out = left_out.max(s);
             }
         }
+        left_out
     }
 
     /// The cell of `q`, a point of the ball given to [`ball_planes`](Self::ball_planes) for cell
-    /// `c` that returned `planes`. Same answer as `locate_with_hint(q, Some(c))`: the planes left
-    /// out can be neither the violated one nor the walk's first step.
+    /// `c` that returned `planes` (and `left_out` = its return value + the ball's radius). Same
+    /// cell as `locate_with_hint(q, Some(c))`: the planes left out can be neither the violated
+    /// one nor the walk's first step. Also returns the point's slack there (see
+    /// [`slack`](Self::slack)); outside the mesh, how far it can move and stay known outside
+    /// (NEG_INFINITY when not known).
     #[inline]
-    pub fn locate_in_ball(&self, q: [f64; 3], c: usize, planes: &[u32]) -> Option<usize> {
+    pub fn locate_in_ball(&self, q: [f64; 3], c: usize, planes: &[u32], left_out: f64) -> (Option<usize>, f64) {
         let mut worst = f64::NEG_INFINITY;
         let mut at = u32::MAX;
         for &k in planes {
@@ -255,13 +312,36 @@ impl CellLocator {
                 at = k;
             }
         }
-        if worst <= self.cells[c].tol {
-            return Some(c);
+        let tol = self.cells[c].tol;
+        if worst <= tol {
+            return (Some(c), -self.cells[c].alone - worst.max(left_out));
         }
-        match self.across[at as usize] {
+        let found = match self.across[at as usize] {
+            // Outside, and stays so while it keeps that far beyond the plane.
+            NO_CELL if self.convex && worst > self.cells[c].alone => return (None, worst - self.cells[c].alone),
             NO_CELL => self.locate(q),
             next => self.locate_with_hint(q, Some(next as usize)),
+        };
+        match found {
+            Some(k) => (Some(k), self.slack(q, k)),
+            None => (None, f64::NEG_INFINITY),
         }
+    }
+
+    /// How deep inside cell `c`'s face planes a point must be to be in `c` alone (no other
+    /// cell's planes contain it, tolerance included), m; INFINITY when the mesh's cells are too
+    /// warped or concave for any depth to guarantee that.
+    #[inline]
+    pub fn depth_alone(&self, c: usize) -> f64 {
+        self.cells[c].alone
+    }
+
+    /// How far `q`, a point in cell `k`, can move in any direction and stay in `k` alone
+    /// ([`depth_alone`](Self::depth_alone)); negative or -INFINITY: it cannot. Within its slack
+    /// every start cell locates the point in `k`, so a result computed there holds as it is.
+    #[inline]
+    pub fn slack(&self, q: [f64; 3], k: usize) -> f64 {
+        -self.cells[k].alone - self.worst_face(&q, k).0
     }
 
     fn fallback(&self, p: &[f64; 3], tried: u32) -> Option<usize> {
@@ -281,7 +361,7 @@ impl CellLocator {
                     .take(4)
                     .find_map(|nb| match self.walk(p, nb.item) {
                         Walk::Found(c) => Some(c),
-                        Walk::Failed => None,
+                        Walk::Failed | Walk::Outside => None,
                     })
             })
             .map(|c| c as usize)

@@ -6,6 +6,7 @@
 //! Connectivity is stored CSR-style (offsets + flat labels, `u32`) to keep it compact and
 //! allocation-free to traverse.
 
+mod convexity;
 mod decomposition;
 mod foamfile;
 mod geometry;
@@ -238,6 +239,17 @@ impl PolyMesh {
     /// benchmarks that must not depend on OpenFOAM being installed.
     pub fn structured_box(origin: Vec3, size: Vec3, n: [usize; 3]) -> Result<PolyMesh, MeshError> {
         geometry::structured_box(origin, size, n)
+    }
+
+    /// The same connectivity with every point moved by `f` (graded, tapered test meshes).
+    pub fn with_points_mapped(&self, f: impl Fn(Vec3) -> Vec3) -> Result<PolyMesh, MeshError> {
+        let (mut offsets, mut labels) = (vec![0u32], vec![]);
+        for face in 0..self.n_faces() {
+            labels.extend_from_slice(self.face(face));
+            offsets.push(labels.len() as u32);
+        }
+        let points = self.points().iter().map(|p| f(*p)).collect();
+        PolyMesh::from_parts(points, offsets, labels, self.owner().to_vec(), self.neighbour().to_vec(), self.patches().to_vec())
     }
 }
 

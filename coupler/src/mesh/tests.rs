@@ -382,3 +382,41 @@ fn locator_builds_on_large_structured_grid() {
         assert_eq!(loc.locate(arr(m.cell_centres()[c])), Some(c));
     }
 }
+
+/// On a convex domain a point well beyond a boundary face is declared outside without the
+/// search: the same answers as with the search, and as testing every cell, for points in and
+/// around a tapered (slanted-wall) mesh, with and without hints.
+#[test]
+fn the_convex_shortcut_changes_no_answer() {
+    let m = PolyMesh::structured_box(Vec3::new(-0.005, -0.005, 0.0), Vec3::new(0.01, 0.01, 0.02), [4, 4, 8]).unwrap();
+    let mesh = m.with_points_mapped(|p| Vec3::new(p.x * (1.0 - 20.0 * p.z), p.y * (1.0 - 20.0 * p.z), p.z)).unwrap();
+    let fast = CellLocator::new(&mesh);
+    let slow = CellLocator::with_options(&mesh, LocatorOptions { convex_shortcut: false, ..Default::default() });
+    assert!(fast.knows_outside() && !slow.knows_outside());
+    let b = mesh.bounds();
+    let mut s = 777u64;
+    let (mut inside, mut outside, mut prev) = (0, 0, None);
+    for _ in 0..4000 {
+        // The bounding box and a margin: the slanted walls leave much of it outside the mesh.
+        let p = [0, 1, 2].map(|k| {
+            let (lo, hi) = ([b.min.x, b.min.y, b.min.z][k], [b.max.x, b.max.y, b.max.z][k]);
+            lo - 0.1 * (hi - lo) + 1.2 * (hi - lo) * lcg(&mut s)
+        });
+        let brute: Vec<usize> = (0..mesh.n_cells()).filter(|&c| fast.contains(p, c)).collect();
+        let got = fast.locate(p);
+        assert_eq!(got, slow.locate(p), "{p:?}");
+        assert_eq!(fast.locate_with_hint(p, prev), slow.locate_with_hint(p, prev), "{p:?} from {prev:?}");
+        match got {
+            Some(c) => {
+                assert!(brute.contains(&c), "{p:?}: got {c}, brute {brute:?}");
+                inside += 1;
+            }
+            None => {
+                assert!(brute.is_empty(), "{p:?}: None but brute {brute:?}");
+                outside += 1;
+            }
+        }
+        prev = got.or(prev);
+    }
+    assert!(inside > 500 && outside > 500, "{inside} inside, {outside} outside");
+}

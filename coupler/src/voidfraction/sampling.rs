@@ -13,9 +13,19 @@
 //!   the sphere goes there whole without locating anything; otherwise each point is tested only
 //!   against the few planes that ball reaches (`CellLocator::ball_planes`), walking on only when
 //!   it is outside one. The result is identical to the per-point path.
+//! - reuse: a sphere that has moved less than its *slack* since its points were last located
+//!   (its radius and centre cell unchanged) keeps its cells and weights: every point is then
+//!   still deep enough inside the cell it was found in that no other cell's planes contain it
+//!   (`CellLocator::slack`), or, on a convex domain, still far enough beyond the boundary face it
+//!   was beyond to be outside. Its slack is the smallest of its points', taken when they were
+//!   located; the reference position stays that one, so small moves do not add up unseen. On
+//!   meshes with warped faces or concave cells nothing is reused. In a packed or slowly moving
+//!   bed most spheres are reused and the step is then a copy. The result is identical to
+//!   locating every point.
 
 use super::{SphereCellMap, Spheres, VoidFractionError, VoidFractionModel};
 use crate::mesh::{CellLocator, PolyMesh};
+use std::sync::Mutex;
 
 /// Adds `count` (a number of sample points) to `cell` for the sphere being built in `map`,
 /// merging with an entry already made for that cell.
@@ -33,65 +43,153 @@ fn add_count(map: &mut SphereCellMap, cell: usize, count: f64) {
     map.push(cell as usize, count);
 }
 
+/// Where each row's cells and weights were last computed, for reuse at the next step.
+#[derive(Debug, Default)]
+pub(super) struct LastStep {
+    /// The previous step's map (swapped with the caller's at each step: no copy, no allocation).
+    map: SphereCellMap,
+    /// Per row: the centre, radius and slack at which its entries were computed; slack
+    /// NEG_INFINITY: not reusable (new row, centre outside the mesh, a point outside the mesh).
+    x: Vec<[f64; 3]>,
+    r: Vec<f64>,
+    slack: Vec<f64>,
+    /// Per row: its centre cell then (points outside the mesh went there).
+    cell: Vec<u32>,
+    /// Rows reused in the last step.
+    reused: usize,
+}
+
+impl LastStep {
+    /// The entries of row `i` if the sphere (`p`, `r`) may reuse them.
+    #[inline]
+    fn reusable(&self, i: usize, p: [f64; 3], r: f64, centre_cell: Option<usize>) -> Option<(&[u32], &[f64])> {
+        if i >= self.slack.len() || i >= self.map.n_spheres() || self.r[i] != r || centre_cell != Some(self.cell[i] as usize) {
+            return None;
+        }
+        let x = self.x[i];
+        let d = [p[0] - x[0], p[1] - x[1], p[2] - x[2]];
+        // False for a negative or NaN slack.
+        ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() < self.slack[i]).then(|| self.map.sphere(i))
+    }
+
+    fn record(&mut self, i: usize, p: [f64; 3], r: f64, centre_cell: Option<usize>, slack: f64) {
+        self.cell[i] = centre_cell.map_or(u32::MAX, |c| c as u32);
+        self.x[i] = p;
+        self.r[i] = r;
+        self.slack[i] = slack;
+    }
+}
+
 /// Fills `map` for all spheres from unit-ball sample `offsets` (all of equal volume share);
 /// `max_offset` is the largest |offset|. `fast_path` = false forces per-point location (tests).
+/// With `last`, rows that have not moved out of their slack keep their entries (fast path only).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn distribute_points(
-    _mesh: &PolyMesh,
     locator: &CellLocator,
     spheres: &Spheres<'_>,
     centre_cells: &[Option<usize>],
     offsets: &[[f64; 3]],
     max_offset: f64,
     fast_path: bool,
+    mut last: Option<&mut LastStep>,
     map: &mut SphereCellMap,
 ) {
+    let ns = centre_cells.len().min(spheres.len());
+    if let Some(l) = last.as_deref_mut() {
+        // The previous map is read while the new one is written into the other buffer.
+        std::mem::swap(map, &mut l.map);
+        l.x.resize(ns, [0.0; 3]);
+        l.r.resize(ns, 0.0);
+        l.slack.resize(ns, f64::NEG_INFINITY);
+        l.cell.resize(ns, u32::MAX);
+        l.reused = 0;
+    }
     map.clear();
     let n = offsets.len() as f64;
     // Face planes of the centre cell reached by the sphere's outermost point (one buffer per call).
     let mut planes: Vec<u32> = Vec::with_capacity(32);
-    for (i, cc) in centre_cells.iter().enumerate().take(spheres.len()) {
-        let Some(c) = *cc else {
-            map.end_sphere();
-            continue;
-        };
+    for (i, cc) in centre_cells.iter().enumerate().take(ns) {
         let (p, r) = (spheres.x[i], spheres.r[i]);
-        if fast_path {
-            locator.ball_planes(p, r * max_offset, c, &mut planes);
-            if planes.is_empty() {
-                map.push(c, 1.0);
-                map.end_sphere();
-                continue;
+        if let Some((cells, weights)) = last.as_deref().filter(|_| fast_path).and_then(|l| l.reusable(i, p, r, *cc)) {
+            for (&c, &w) in cells.iter().zip(weights) {
+                map.push(c as usize, w);
             }
-        }
-        let start = map.cells.len();
-        for o in offsets {
-            let q = [p[0] + r * o[0], p[1] + r * o[1], p[2] + r * o[2]];
-            let cell = if fast_path {
-                locator.locate_in_ball(q, c, &planes)
-            } else {
-                locator.locate_with_hint(q, Some(c))
+            map.end_sphere();
+            if let Some(l) = last.as_deref_mut() {
+                l.reused += 1;
             }
-            .unwrap_or(c);
-            add_count(map, cell, 1.0);
+            continue;
         }
-        // Counts -> volume shares.
-        for w in &mut map.weights[start..] {
-            *w /= n;
-        }
+        let slack = match *cc {
+            None => f64::NEG_INFINITY,
+            Some(c) if fast_path => sphere_fast(locator, p, r, r * max_offset, c, offsets, &mut planes, map),
+            Some(c) => {
+                let start = map.cells.len();
+                for o in offsets {
+                    let q = [p[0] + r * o[0], p[1] + r * o[1], p[2] + r * o[2]];
+                    add_count(map, locator.locate_with_hint(q, Some(c)).unwrap_or(c), 1.0);
+                }
+                to_shares(map, start, n);
+                f64::NEG_INFINITY
+            }
+        };
         map.end_sphere();
+        if let Some(l) = last.as_deref_mut() {
+            l.record(i, p, r, *cc, slack);
+        }
+    }
+}
+
+/// One sphere's entries by the fast path (centre cell `c`, outermost point at `ball` from the
+/// centre); returns the sphere's slack (the smallest of its points').
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn sphere_fast(locator: &CellLocator, p: [f64; 3], r: f64, ball: f64, c: usize, offsets: &[[f64; 3]], planes: &mut Vec<u32>, map: &mut SphereCellMap) -> f64 {
+    let left_out = locator.ball_planes(p, ball, c, planes) + ball;
+    if planes.is_empty() {
+        map.push(c, 1.0);
+        // Every point is at most left_out beyond each plane (a cell of degenerate faces only
+        // has none: no slack).
+        return if left_out.is_finite() { -locator.depth_alone(c) - left_out } else { f64::NEG_INFINITY };
+    }
+    let start = map.cells.len();
+    let mut slack = f64::INFINITY;
+    for o in offsets {
+        let q = [p[0] + r * o[0], p[1] + r * o[1], p[2] + r * o[2]];
+        let (cell, s) = locator.locate_in_ball(q, c, planes, left_out);
+        slack = slack.min(s);
+        add_count(map, cell.unwrap_or(c), 1.0);
+    }
+    to_shares(map, start, offsets.len() as f64);
+    slack
+}
+
+/// Counts of sample points from entry `start` on -> volume shares.
+#[inline]
+fn to_shares(map: &mut SphereCellMap, start: usize, n: f64) {
+    for w in &mut map.weights[start..] {
+        *w /= n;
     }
 }
 
 /// A void-fraction model that splits every sphere into equal-volume sample points (CFDEM's 29
 /// satellites for "divided", a sampling of the ball for "bigParticle"): the two differ only in
-/// their points, so one type serves both.
-#[derive(Debug, Clone)]
+/// their points, so one type serves both. It remembers the last step (`LastStep`) to reuse what
+/// has not changed; the trait takes `&self`, hence the lock (taken once per step, uncontended).
+#[derive(Debug)]
 pub struct PointSampled {
     name: &'static str,
     eps_min: f64,
     offsets: Vec<[f64; 3]>,
     max_offset: f64,
+    last: Mutex<LastStep>,
+}
+
+impl Clone for PointSampled {
+    /// The same model, with nothing to reuse yet.
+    fn clone(&self) -> Self {
+        PointSampled { name: self.name, eps_min: self.eps_min, offsets: self.offsets.clone(), max_offset: self.max_offset, last: Mutex::default() }
+    }
 }
 
 impl PointSampled {
@@ -101,7 +199,7 @@ impl PointSampled {
             return Err(VoidFractionError::BadParam { model: name, param: "eps_min", value: eps_min, why: "must be in (0, 1]" });
         }
         let max_offset = offsets.iter().map(|o| (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt()).fold(0.0, f64::max);
-        Ok(PointSampled { name, eps_min, offsets, max_offset })
+        Ok(PointSampled { name, eps_min, offsets, max_offset, last: Mutex::default() })
     }
 
     pub fn points(&self) -> usize {
@@ -115,8 +213,19 @@ impl PointSampled {
 
     /// Per-point location without the whole-sphere-in-one-cell shortcut (for tests).
     #[cfg(test)]
-    pub(super) fn distribute_slow(&self, mesh: &PolyMesh, locator: &CellLocator, spheres: &Spheres<'_>, centre_cells: &[Option<usize>], map: &mut SphereCellMap) {
-        distribute_points(mesh, locator, spheres, centre_cells, &self.offsets, self.max_offset, false, map);
+    pub(super) fn distribute_slow(&self, locator: &CellLocator, spheres: &Spheres<'_>, centre_cells: &[Option<usize>], map: &mut SphereCellMap) {
+        distribute_points(locator, spheres, centre_cells, &self.offsets, self.max_offset, false, None, map);
+    }
+
+    /// Spheres whose entries the last `distribute` reused.
+    pub fn reused_last_step(&self) -> usize {
+        self.last.lock().map_or(0, |l| l.reused)
+    }
+
+    /// The fast path, every sphere located afresh (for tests of the reuse).
+    #[cfg(test)]
+    pub(super) fn distribute_afresh(&self, locator: &CellLocator, spheres: &Spheres<'_>, centre_cells: &[Option<usize>], map: &mut SphereCellMap) {
+        distribute_points(locator, spheres, centre_cells, &self.offsets, self.max_offset, true, None, map);
     }
 }
 
@@ -129,7 +238,13 @@ impl VoidFractionModel for PointSampled {
         self.eps_min
     }
 
-    fn distribute(&self, mesh: &PolyMesh, locator: &CellLocator, spheres: &Spheres<'_>, centre_cells: &[Option<usize>], map: &mut SphereCellMap) {
-        distribute_points(mesh, locator, spheres, centre_cells, &self.offsets, self.max_offset, true, map);
+    fn distribute(&self, _mesh: &PolyMesh, locator: &CellLocator, spheres: &Spheres<'_>, centre_cells: &[Option<usize>], map: &mut SphereCellMap) {
+        // A poisoned lock only means a panic elsewhere mid-step: the state is then discarded.
+        let mut last = self.last.lock().unwrap_or_else(|e| {
+            let mut g = e.into_inner();
+            *g = LastStep::default();
+            g
+        });
+        distribute_points(locator, spheres, centre_cells, &self.offsets, self.max_offset, true, Some(&mut last), map);
     }
 }

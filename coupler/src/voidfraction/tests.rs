@@ -204,24 +204,17 @@ fn graded_box(size: [f64; 3], n: [usize; 3]) -> PolyMesh {
                 _ => 0.5 * (t + t * t),
             }
     };
-    let pts = m
-        .points()
-        .iter()
-        .map(|p| Vec3::new(g(p.x, 0), g(p.y, 1), g(p.z, 2)))
-        .collect();
-    let (mut off, mut lab) = (vec![0u32], vec![]);
-    for f in 0..m.n_faces() {
-        lab.extend_from_slice(m.face(f));
-        off.push(lab.len() as u32);
-    }
-    PolyMesh::from_parts(
-        pts,
-        off,
-        lab,
-        m.owner().to_vec(),
-        m.neighbour().to_vec(),
-        m.patches().to_vec(),
-    )
+    m.with_points_mapped(|p| Vec3::new(g(p.x, 0), g(p.y, 1), g(p.z, 2))).unwrap()
+}
+
+/// A truncated pyramid of hexahedra: x and y taper with z, faces stay planar, the domain convex
+/// but not a box (its side walls are slanted).
+fn frustum(n: [usize; 3]) -> PolyMesh {
+    let m = PolyMesh::structured_box(Vec3::new(-0.005, -0.005, 0.0), Vec3::new(0.01, 0.01, 0.02), n).unwrap();
+    m.with_points_mapped(|p| {
+        let s = 1.0 - 20.0 * p.z;
+        Vec3::new(p.x * s, p.y * s, p.z)
+    })
     .unwrap()
 }
 
@@ -614,9 +607,9 @@ fn sphere_inside_one_cell_stays_there() {
         if fast {
             m.distribute(&mesh, &loc, &sph, &[Some(cell)], &mut map);
         } else if m.name() == "divided" {
-            div.distribute_slow(&mesh, &loc, &sph, &[Some(cell)], &mut map);
+            div.distribute_slow(&loc, &sph, &[Some(cell)], &mut map);
         } else {
-            big.distribute_slow(&mesh, &loc, &sph, &[Some(cell)], &mut map);
+            big.distribute_slow(&loc, &sph, &[Some(cell)], &mut map);
         }
         let (cs, w) = map.sphere(0);
         assert_eq!(cs, &[cell as u32], "{} fast {fast}", m.name());
@@ -655,10 +648,10 @@ fn fast_path_matches_per_point_path() {
             let (mut fast, mut slow) = (SphereCellMap::default(), SphereCellMap::default());
             if name == "divided" {
                 div.distribute(mesh, &loc, &sph, &cells, &mut fast);
-                div.distribute_slow(mesh, &loc, &sph, &cells, &mut slow);
+                div.distribute_slow(&loc, &sph, &cells, &mut slow);
             } else {
                 big.distribute(mesh, &loc, &sph, &cells, &mut fast);
-                big.distribute_slow(mesh, &loc, &sph, &cells, &mut slow);
+                big.distribute_slow(&loc, &sph, &cells, &mut slow);
             }
             let mut single = 0;
             for i in 0..c.r.len() {
@@ -672,6 +665,76 @@ fn fast_path_matches_per_point_path() {
                 }
             }
             assert!(single > 0 && single < c.r.len(), "{name}: {single}");
+        }
+    }
+}
+
+/// Reusing a moved sphere's entries within its slack changes nothing: over 40 steps of small and
+/// large random moves (spheres anywhere, also across walls, the L-shape's corner and the
+/// frustum's slanted walls; radii and
+/// the sphere count changing now and then), the maps equal those of locating every point afresh,
+/// and rows are really reused (and really recomputed) except on the two fixtures with warped
+/// faces, where none may be.
+#[test]
+fn reuse_within_slack_matches_locating_afresh() {
+    let fixture = |name: &str| PolyMesh::read_case(&std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/mesh").join(name)).unwrap();
+    let size = [0.01, 0.02, 0.01];
+    let meshes = [
+        PolyMesh::structured_box(Vec3::zeros(), Vec3::new(size[0], size[1], size[2]), [4, 8, 4]).unwrap(),
+        graded_box(size, [4, 8, 4]),
+        fixture("distorted_binary"),
+        fixture("lshape_ascii"),
+        frustum([4, 4, 8]),
+    ];
+    for (k, mesh) in meshes.iter().enumerate() {
+        let loc = CellLocator::new(mesh);
+        assert_eq!(loc.knows_outside(), !matches!(k, 2 | 3), "mesh {k}: convex with planar faces?");
+        let b = mesh.bounds();
+        let (lo, hi) = ([b.min.x, b.min.y, b.min.z], [b.max.x, b.max.y, b.max.z]);
+        let h = mesh.cell_volumes().iter().cloned().fold(f64::INFINITY, f64::min).cbrt();
+        for (model, r) in [(Divided::new(0.3).unwrap(), 0.3 * h), (BigParticle::new(0.3, 100).unwrap(), 0.6 * h)] {
+            let mut c = cloud(300, lo, hi, r, 11 + k as u64);
+            let mut seed = 99 + k as u64;
+            let (mut reused, mut rows) = (0, 0);
+            let (mut kept, mut fresh) = (SphereCellMap::default(), SphereCellMap::default());
+            for step in 0..40 {
+                // Mostly jiggling (reused), every 7th step a jump of a tenth of a cell (many not).
+                let scale = if step % 7 == 6 { 0.1 * h } else { 1e-3 * h };
+                for x in c.x.iter_mut() {
+                    for a in x.iter_mut() {
+                        *a += scale * (lcg(&mut seed) - 0.5);
+                    }
+                }
+                if step % 11 == 5 {
+                    c.r[3] *= 1.01;
+                    c.x.truncate(290);
+                    c.v.truncate(290);
+                    c.r.truncate(290);
+                }
+                if step % 11 == 9 {
+                    let more = cloud(10, lo, hi, r, step as u64);
+                    c.x.extend(more.x);
+                    c.v.extend(more.v);
+                    c.r.extend(more.r);
+                }
+                let mut cells = vec![None; c.r.len()];
+                loc.locate_many(&c.x, &mut cells);
+                let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None };
+                model.distribute(mesh, &loc, &sph, &cells, &mut kept);
+                model.distribute_afresh(&loc, &sph, &cells, &mut fresh);
+                assert_eq!(kept.n_spheres(), c.r.len());
+                for i in 0..c.r.len() {
+                    assert_eq!(kept.sphere(i), fresh.sphere(i), "mesh {k}, {} step {step}, sphere {i}", model.name());
+                }
+                reused += model.reused_last_step();
+                rows += c.r.len();
+            }
+            if k == 2 || k == 3 {
+                // Warped faces: the cells' plane regions overlap, no depth vouches for a cell.
+                assert_eq!(reused, 0, "mesh {k} (warped), {}: {reused} of {rows} rows reused", model.name());
+            } else {
+                assert!(reused > rows / 4 && reused < rows, "mesh {k}, {}: {reused} of {rows} rows reused", model.name());
+            }
         }
     }
 }
