@@ -345,6 +345,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             schedule::preflight::check(&c)?;
             schedule::dem_ranks::check(&c)?;
             schedule::fluid_ranks::check(&c)?;
+            schedule::mpi_hosts::check(&c)?;
             println!("{}: ok ({} force models, end time {} s)", case.display(), c.spec.forces.len(), c.spec.coupling.end_time);
             Ok(())
         }

@@ -81,6 +81,27 @@ fn two_dem_ranks_over_tcp_give_the_shared_memory_series_exactly() {
     assert_eq!(a, b, "series over TCP differ from shared memory");
 }
 
+/// As a cluster run would start them: mpirun reads the ranks' hosts from `dem.hostfile` (here
+/// this host, by name, so that the test needs no other machine), the coupler listens on every
+/// interface and the ranks get its address forwarded by `-x`. Same series as shared memory.
+#[test]
+fn dem_ranks_from_a_hostfile_reach_a_coupler_listening_on_every_interface() {
+    let shm = two_ranks("tcp-hosts-shm", "0.05");
+    let tcp = two_ranks("tcp-hosts-tcp", "0.05");
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap().trim().to_string();
+    std::fs::write(tcp.parent().unwrap().join("hosts"), format!("# the ranks' hosts\n{host} slots=2\n")).unwrap();
+    edit(&tcp, &[("ranks = 2", "ranks = 2\nhostfile = \"hosts\"")]);
+    with_transport(&tcp, "{ fluid = \"shm\", dem = \"tcp://0.0.0.0:0\" }");
+    let (out_shm, out_tcp) = (root_of(&shm).join("run"), root_of(&tcp).join("run"));
+    run_ok(&shm, &out_shm);
+    run_ok(&tcp, &out_tcp);
+    let screen = std::fs::read_to_string(out_tcp.join("log.liggghts-screen")).unwrap();
+    assert!(screen.contains("1 by 2 by 1 MPI processor grid"), "LIGGGHTS did not run on 2 ranks:\n{screen}");
+    let a = std::fs::read_to_string(out_shm.join("series.csv")).unwrap();
+    let b = std::fs::read_to_string(out_tcp.join("series.csv")).unwrap();
+    assert_eq!(a, b, "series over TCP from a hostfile differ from shared memory");
+}
+
 #[test]
 fn a_peer_killed_over_tcp_ends_the_run_naming_it_and_leaves_nothing() {
     let case = settling("tcp-kill", &[("end_time = 0.15", "end_time = 60.0")], &[]);

@@ -107,6 +107,10 @@ pub struct FluidSpec {
     /// at the end. 1: serial.
     #[serde(default = "one_rank")]
     pub ranks: usize,
+    /// An Open MPI hostfile for the ranks (`--hostfile`; relative to the case file): ranks on
+    /// other hosts reach tandem over `coupling.transport = "tcp://..."`. None: all on this host.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hostfile: Option<PathBuf>,
 }
 
 fn default_max_spheres() -> usize {
@@ -144,6 +148,9 @@ pub struct DemSpec {
     /// (the script's grid is then rewritten to 1 1 1).
     #[serde(default = "one_rank")]
     pub ranks: usize,
+    /// As `fluid.hostfile`, for the LIGGGHTS ranks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hostfile: Option<PathBuf>,
 }
 
 fn one_rank() -> usize {

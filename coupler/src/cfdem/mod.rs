@@ -469,8 +469,8 @@ pub fn import(dir: &Path) -> Result<Imported, ImportError> {
     let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "cfdem".into());
     let spec = CaseSpec {
         case: CaseMeta { name: name.clone(), description: format!("CFDEM case {} run unchanged", dir.display()) },
-        fluid: FluidSpec { case_dir: cfd.clone(), rho, dt: None, mesh_refinement: None, ranks: 1 },
-        dem: DemSpec { run_style, script: dem_script.clone(), max_spheres: 1 << 20, init_script, commands, resume_script: None, ranks: 1 },
+        fluid: FluidSpec { case_dir: cfd.clone(), rho, dt: None, mesh_refinement: None, ranks: 1, hostfile: None },
+        dem: DemSpec { run_style, script: dem_script.clone(), max_spheres: 1 << 20, init_script, commands, resume_script: None, ranks: 1, hostfile: None },
         coupling: CouplingSpec {
             interval,
             end_time,

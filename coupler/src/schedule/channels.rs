@@ -27,6 +27,10 @@ impl Channel {
         Ok(Channel { transport, key })
     }
 
+    pub fn is_tcp(&self) -> bool {
+        matches!(self.transport, Transport::Tcp(_))
+    }
+
     /// A segment with `arrays` of `capacity` rows: shared under `name`, or private over TCP.
     pub fn segment(&self, name: &str, peer: PeerKind, capacity: usize, arrays: &[ArraySpec]) -> Result<Segment, RunError> {
         match &self.transport {

@@ -21,6 +21,7 @@ pub mod fluid_ranks;
 mod fluid_start;
 mod heartbeat;
 mod monitors;
+pub mod mpi_hosts;
 mod mpi_scratch;
 pub use monitors::FORCE_PREFIX;
 pub mod preflight;
@@ -96,6 +97,7 @@ pub fn run_case(case: &Case, opts: &RunOptions, mut on_step: impl FnMut(&StepInf
     preflight::check(case)?;
     dem_ranks::check(case)?;
     fluid_ranks::check(case)?;
+    mpi_hosts::check(case)?;
     let fluid_ranked = case.spec.fluid.ranks > 1 && preflight::fluid_needed(case);
     if fluid_ranked {
         fluid_ranks::find_tools()?;
@@ -381,7 +383,9 @@ fn drive(
             let mut args: Vec<std::ffi::OsString> = vec!["-parallel".into()];
             args.extend(fluid_spec.args.iter().cloned());
             let scratch = fluid_scratch.insert(mpi_scratch::MpiScratch::create("fluid").map_err(|e| RunError::Channel(format!("a directory for Open MPI's shared memory: {e}")))?);
-            let ranked = PeerSpec { args: dem_ranks::mpirun_args(fluid_n, scratch.path(), &fluid_spec.program, &args), program: mpirun, ..fluid_spec.clone() };
+            let mut mpirun_args = mpi_hosts::mpirun_options(case, mpi_hosts::Code::Fluid, &forwarded(&fluid_spec, &fluid_channel));
+            mpirun_args.extend(dem_ranks::mpirun_args(fluid_n, scratch.path(), &fluid_spec.program, &args));
+            let ranked = PeerSpec { args: mpirun_args, program: mpirun, ..fluid_spec.clone() };
             let peers = Peer::spawn_ranks(&ranked, fluid_segs, fluid_channel.rendezvous(case, &fluid_base)?, hang.clone(), startup, interrupt)?;
             Some(FluidPeer::new(Ranks::new(format!("{} on {fluid_n} MPI ranks", fluid_spec.label), peers), cells, n_cells))
         }
@@ -392,7 +396,9 @@ fn drive(
     } else {
         let mpirun = dem_ranks::find_mpirun()?;
         let scratch = dem_scratch.insert(mpi_scratch::MpiScratch::create("dem").map_err(|e| RunError::Channel(format!("a directory for Open MPI's shared memory: {e}")))?);
-        let ranked = PeerSpec { args: dem_ranks::mpirun_args(ranks, scratch.path(), &dem_spec.program, &dem_spec.args), program: mpirun, ..dem_spec.clone() };
+        let mut mpirun_args = mpi_hosts::mpirun_options(case, mpi_hosts::Code::Dem, &forwarded(&dem_spec, &dem_channel));
+        mpirun_args.extend(dem_ranks::mpirun_args(ranks, scratch.path(), &dem_spec.program, &dem_spec.args));
+        let ranked = PeerSpec { args: mpirun_args, program: mpirun, ..dem_spec.clone() };
         Ranks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, dem_channel.rendezvous(case, &dem_base)?, hang, startup, interrupt)?)
     };
     dem.set_substeps(spec.coupling.interval);
@@ -644,6 +650,16 @@ const FLUID_LABEL: &str = "OpenFOAM (tandemPisoFoam)";
 #[allow(clippy::too_many_arguments)]
 /// Stops both codes at the end of a run (or of a scene's look at the first state); a decomposed
 /// fluid's results are reconstructed so that the run directory reads like a serial run's.
+/// The variables mpirun must forward to the ranks (`-x`): the code's own settings, and over TCP
+/// the channel's address (ranks on this host would inherit them; ranks on others would not).
+fn forwarded<'a>(spec: &'a PeerSpec, channel: &channels::Channel) -> Vec<&'a str> {
+    let mut v: Vec<&str> = spec.env.iter().map(|(k, _)| k.as_str()).collect();
+    if channel.is_tcp() {
+        v.push(tandem_channel::ENV_CHANNEL_TCP);
+    }
+    v
+}
+
 fn stop_peers(dem: &mut Ranks, fluid: Option<&mut FluidPeer>, limit: Duration, fluid_dir: &Path, fluid_n: usize) -> Result<(), RunError> {
     dem.stop(limit)?;
     if let Some(fluid) = fluid {
