@@ -67,9 +67,11 @@ PY
     "$tandem" run "$d/case.toml" --out "$d/run" --plain > "$d/log.tandem" 2>&1
     python3 - "$1" "$d/run/run.json" <<'PY'
 import json, sys
-w = json.load(open(sys.argv[2]))["wall_seconds"]
+r = json.load(open(sys.argv[2]))
+w, stages = r["wall_seconds"], r.get("coupling_stages", {})
 coupled = w["total"] - w["setup"]
-print(f"tandem   {sys.argv[1]:<10} coupled part {coupled:7.1f} s = dem {w['dem']:.1f} + cfd {w['cfd']:.1f} + coupling {w['coupling']:.1f} + exchange {w['exchange']:.1f} (setup {w['setup']:.1f}, total {w['total']:.1f})")
+share = (w["coupling"] + w["exchange"]) / w["total"]
+print(f"tandem   {sys.argv[1]:<10} coupled part {coupled:7.1f} s = dem {w['dem']:.1f} + cfd {w['cfd']:.1f} + coupling {w['coupling']:.2f} + exchange {w['exchange']:.2f} (setup {w['setup']:.1f}, total {w['total']:.1f}; coupling+exchange {100 * share:.1f} % of the total; void fraction {stages.get('void_fraction', 0):.2f} s)")
 PY
 }
 if [ -z "${TANDEM_ONLY:-}" ]; then
