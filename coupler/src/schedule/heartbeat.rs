@@ -5,14 +5,15 @@
 
 use crate::output::liveness::{now_unix, HEARTBEAT_FILE};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::mpsc;
 use std::time::Duration;
 
 const PERIOD: Duration = Duration::from_secs(2);
 
 pub struct Heartbeat {
-    stop: Arc<AtomicBool>,
+    /// Dropped to stop the thread: its wait ends at once (a sleeping thread held every run's
+    /// end up to a sleep slice, 50 ms on average).
+    stop: Option<mpsc::Sender<()>>,
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
@@ -27,30 +28,22 @@ impl Heartbeat {
     pub fn start(run_dir: &Path) -> Heartbeat {
         let path: PathBuf = run_dir.join(HEARTBEAT_FILE);
         beat(&path);
-        let stop = Arc::new(AtomicBool::new(false));
-        let flag = stop.clone();
+        let (stop, stopped) = mpsc::channel::<()>();
         let thread = std::thread::Builder::new()
             .name("heartbeat".into())
             .spawn(move || {
-                let slice = Duration::from_millis(100);
-                let mut waited = Duration::ZERO;
-                while !flag.load(Ordering::Relaxed) {
-                    std::thread::sleep(slice);
-                    waited += slice;
-                    if waited >= PERIOD {
-                        waited = Duration::ZERO;
-                        beat(&path);
-                    }
+                while let Err(mpsc::RecvTimeoutError::Timeout) = stopped.recv_timeout(PERIOD) {
+                    beat(&path);
                 }
             })
             .ok();
-        Heartbeat { stop, thread }
+        Heartbeat { stop: Some(stop), thread }
     }
 }
 
 impl Drop for Heartbeat {
     fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
+        drop(self.stop.take());
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
