@@ -69,16 +69,22 @@ fn two_dem_ranks_over_tcp_give_the_shared_memory_series_exactly() {
     let shm = two_ranks("tcp-ranks-shm", "0.05");
     let tcp = two_ranks("tcp-ranks-tcp", "0.05");
     with_transport(&tcp, "{ fluid = \"shm\", dem = \"tcp://127.0.0.1:0\" }");
-    let (out_shm, out_tcp) = (root_of(&shm).join("run"), root_of(&tcp).join("run"));
-    run_ok(&shm, &out_shm);
-    run_ok(&tcp, &out_tcp);
+    assert_two_ranks_give_the_same_series(&shm, &tcp);
+}
+
+/// Runs both cases (LIGGGHTS on 2 ranks) and asserts the second ran on 2 ranks and gave the
+/// first's series byte for byte (exact, as above: the ranks' rows arrive in the same order over
+/// either transport).
+fn assert_two_ranks_give_the_same_series(shm: &Path, tcp: &Path) {
+    let (out_shm, out_tcp) = (root_of(shm).join("run"), root_of(tcp).join("run"));
+    run_ok(shm, &out_shm);
+    run_ok(tcp, &out_tcp);
     let screen = std::fs::read_to_string(out_tcp.join("log.liggghts-screen")).unwrap();
     assert!(screen.contains("1 by 2 by 1 MPI processor grid"), "LIGGGHTS did not run on 2 ranks:\n{screen}");
-    // Exact, as above: the ranks' rows arrive in the same order over either transport.
     let a = std::fs::read_to_string(out_shm.join("series.csv")).unwrap();
     let b = std::fs::read_to_string(out_tcp.join("series.csv")).unwrap();
     assert_eq!(a.lines().count(), 51);
-    assert_eq!(a, b, "series over TCP differ from shared memory");
+    assert_eq!(a, b, "series of {} differ from shared memory's", tcp.display());
 }
 
 /// As a cluster run would start them: mpirun reads the ranks' hosts from `dem.hostfile` (here
@@ -92,14 +98,7 @@ fn dem_ranks_from_a_hostfile_reach_a_coupler_listening_on_every_interface() {
     std::fs::write(tcp.parent().unwrap().join("hosts"), format!("# the ranks' hosts\n{host} slots=2\n")).unwrap();
     edit(&tcp, &[("ranks = 2", "ranks = 2\nhostfile = \"hosts\"")]);
     with_transport(&tcp, "{ fluid = \"shm\", dem = \"tcp://0.0.0.0:0\" }");
-    let (out_shm, out_tcp) = (root_of(&shm).join("run"), root_of(&tcp).join("run"));
-    run_ok(&shm, &out_shm);
-    run_ok(&tcp, &out_tcp);
-    let screen = std::fs::read_to_string(out_tcp.join("log.liggghts-screen")).unwrap();
-    assert!(screen.contains("1 by 2 by 1 MPI processor grid"), "LIGGGHTS did not run on 2 ranks:\n{screen}");
-    let a = std::fs::read_to_string(out_shm.join("series.csv")).unwrap();
-    let b = std::fs::read_to_string(out_tcp.join("series.csv")).unwrap();
-    assert_eq!(a, b, "series over TCP from a hostfile differ from shared memory");
+    assert_two_ranks_give_the_same_series(&shm, &tcp);
 }
 
 #[test]
