@@ -74,6 +74,7 @@ fn check_contract(out: &std::path::Path) {
     let sum: f64 = ["cfd", "dem", "coupling", "exchange", "setup"].iter().map(|k| w[*k].as_f64().unwrap()).sum();
     assert!(sum <= w["total"].as_f64().unwrap() * 1.001, "stage times exceed the total");
     assert!(report["versions"]["openfoam"].as_str().unwrap().starts_with("1912"));
+    assert!(report["versions"]["liggghts"].as_str().unwrap().starts_with("3.8"), "{}", report["versions"]);
     let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
     assert!(series.starts_with("time [s],spheres [-],v_mean_x [m/s]"));
     assert_eq!(series.lines().count(), 151);

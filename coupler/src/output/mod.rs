@@ -8,7 +8,7 @@ mod report;
 mod series;
 mod vtk;
 
-pub use report::{package_version, CouplerProcess, ParticleCounts, ResumePoint, Resumed, RunReport, Status, Versions, WallTimes};
+pub use report::{package_versions, CouplerProcess, ParticleCounts, ResumePoint, Resumed, RunReport, Status, Versions, WallTimes};
 pub use series::Series;
 pub use vtk::{write_particles_vtk, ParticleFields};
 

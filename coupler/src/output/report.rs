@@ -143,13 +143,26 @@ impl RunReport {
     }
 }
 
-/// Package versions as Debian reports them (what actually ran).
-pub fn package_version(pkg: &str) -> String {
-    std::process::Command::new("dpkg-query")
-        .args(["-W", "-f=${Version}", pkg])
+/// Package versions as Debian reports them (what actually ran), in the order of `pkgs`; "unknown"
+/// for a package dpkg does not know. One dpkg-query for all (each call is ~15 ms of every run's
+/// start).
+pub fn package_versions<const N: usize>(pkgs: [&str; N]) -> [String; N] {
+    let listed = std::process::Command::new("dpkg-query")
+        .arg("-W")
+        .arg("-f=${Package} ${Version}\n")
+        .args(pkgs)
         .output()
-        .ok()
-        .filter(|o| o.status.success())
         .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
-        .unwrap_or_else(|| "unknown".into())
+        .unwrap_or_default();
+    pkgs.map(|p| listed.lines().find_map(|l| l.strip_prefix(p).and_then(|r| r.strip_prefix(' '))).filter(|v| !v.is_empty()).unwrap_or("unknown").to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn versions_in_the_order_asked_unknown_where_dpkg_knows_none() {
+        let [a, none, b] = super::package_versions(["openfoam", "no-such-package-here", "liggghts"]);
+        assert!(a.starts_with("1912") && b.starts_with("3.8"), "{a} {b}");
+        assert_eq!(none, "unknown");
+    }
 }

@@ -109,6 +109,7 @@ pub fn run_case(case: &Case, opts: &RunOptions, mut on_step: impl FnMut(&StepInf
     disk::check_room(&opts.out_dir, disk::tree_size(&case.fluid_dir) + disk::tree_size(dem_dir)).map_err(RunError::Disk)?;
     peer::remove_stale_segments();
     let dir = RunDir::prepare(&opts.out_dir, &case.fluid_dir, &case.dem_script)?;
+    let [openfoam, liggghts] = output::package_versions(["openfoam", "liggghts"]);
     let report = RunReport {
         case: case.spec.case.name.clone(),
         case_file: case.file.display().to_string(),
@@ -116,8 +117,8 @@ pub fn run_case(case: &Case, opts: &RunOptions, mut on_step: impl FnMut(&StepInf
         spec: serde_json::to_value(&case.spec).unwrap_or(serde_json::Value::Null),
         versions: Versions {
             tandem: env!("CARGO_PKG_VERSION").into(),
-            openfoam: output::package_version("openfoam"),
-            liggghts: output::package_version("liggghts"),
+            openfoam,
+            liggghts,
         },
         status: Status::Running,
         error: None,
@@ -346,7 +347,10 @@ fn drive(
             },
         ],
         cwd: dir.dem.clone(),
-        env: vec![],
+        // A serial bridge is an MPI singleton: Open MPI would start an orted for it (with its
+        // display probing), ~0.1 s of every run's start; isolated, it needs none. Ignored by
+        // ranks that mpirun starts.
+        env: vec![("OMPI_MCA_ess_singleton_isolated".into(), "1".into())],
         // LIGGGHTS screen output (errors included) and the bridge's own lines.
         log: dir.root.join("log.liggghts-screen"),
     };
