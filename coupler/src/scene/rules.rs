@@ -390,7 +390,8 @@ fn lone_disturbance(sc: &Scene, x: &Derived) -> f64 {
     let inv_mass = 1.0 / x.m_fluid.max(1e-300);
     let idx = |k: usize| (cell_of(k) - lo) as u32;
     let deposits: Vec<Deposit> = (0..steps).map(|k| Deposit { cells: vec![SourceCell { cell: idx(k), weight: 1.0, inv_mass }], impulse: [0.0, -x.weight * h, 0.0] }).collect();
-    let mut e = Estimator::default();
+    // Impulses along y, velocity read along y: the y-y kernel alone gives the same number.
+    let mut e = Estimator::along(1);
     let cells = Cells { centre: &centre, dims: &dims };
     // average over the last cell crossing (the phase of the sphere within its cell matters)
     let per_cell = ((dx / (vt * h)).ceil() as usize).clamp(1, 100);

@@ -68,6 +68,19 @@ fn inverse_3d(a: &mut [Complex<f64>], planner: &mut FftPlanner<f64>) {
 impl LatticeKernel {
     /// The kernel of cells `dims` (m), viscosity `nu` (m^2/s) and time step `dt` (s).
     pub fn new(dims: [f64; 3], nu: f64, dt: f64, radius: i32, ages: usize) -> LatticeKernel {
+        Self::build(dims, nu, dt, radius, ages, None)
+    }
+
+    /// As [`new`](Self::new), but only the response along `axis` to an impulse along `axis`
+    /// (the other entries are 0): all that a sphere moving along one axis needs, at a ninth of
+    /// the transforms (~0.35 s of every `tandem run`'s start went to the scene's full kernel).
+    /// Its entries are bit for bit the full kernel's.
+    pub fn along(axis: usize, dims: [f64; 3], nu: f64, dt: f64, radius: i32, ages: usize) -> LatticeKernel {
+        Self::build(dims, nu, dt, radius, ages, Some(axis.min(2)))
+    }
+
+    fn build(dims: [f64; 3], nu: f64, dt: f64, radius: i32, ages: usize, only: Option<usize>) -> LatticeKernel {
+        let axes = only.map_or(0..3, |x| x..x + 1);
         let n3 = N * N * N;
         let side = (2 * radius + 1) as usize;
         let n_off = side * side * side;
@@ -87,7 +100,7 @@ impl LatticeKernel {
         }
         let mut planner = FftPlanner::new();
         let mut field = vec![Complex::new(0.0, 0.0); n3];
-        for b in 0..3 {
+        for b in axes.clone() {
             // spectrum of a unit increment of one cell's velocity component b, mean mode removed
             let mut spec = vec![[Complex::new(0.0, 0.0); 3]; n3];
             for (idx, s) in spec.iter_mut().enumerate() {
@@ -109,7 +122,7 @@ impl LatticeKernel {
                         s[a] -= phi * d[a];
                     }
                 }
-                for a in 0..3 {
+                for a in axes.clone() {
                     for (f, s) in field.iter_mut().zip(&spec) {
                         *f = s[a];
                     }

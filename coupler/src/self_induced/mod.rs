@@ -69,15 +69,28 @@ pub const HISTORY_STEPS: usize = 400;
 #[derive(Default)]
 pub struct Estimator {
     kernels: Vec<([f64; 3], f64, f64, LatticeKernel)>,
+    /// Some(axis): impulses and the velocity asked for are along that axis only (the kernels
+    /// are then built for it alone, see `LatticeKernel::along`).
+    axis: Option<usize>,
 }
 
 impl Estimator {
+    /// An estimator for impulses along `axis` whose velocity is read along `axis` only (its other
+    /// components are not computed and come out 0).
+    pub fn along(axis: usize) -> Estimator {
+        Estimator { kernels: vec![], axis: Some(axis) }
+    }
+
     fn kernel(&mut self, dims: [f64; 3], nu: f64, dt: f64) -> usize {
         let same = |a: f64, b: f64| (a - b).abs() <= 1e-6 * a.abs().max(b.abs());
         if let Some(i) = self.kernels.iter().position(|(d, n, h, _)| (0..3).all(|k| same(d[k], dims[k])) && same(*n, nu) && same(*h, dt)) {
             return i;
         }
-        self.kernels.push((dims, nu, dt, LatticeKernel::new(dims, nu, dt, KERNEL_RADIUS, KERNEL_AGES)));
+        let kernel = match self.axis {
+            Some(a) => LatticeKernel::along(a, dims, nu, dt, KERNEL_RADIUS, KERNEL_AGES),
+            None => LatticeKernel::new(dims, nu, dt, KERNEL_RADIUS, KERNEL_AGES),
+        };
+        self.kernels.push((dims, nu, dt, kernel));
         self.kernels.len() - 1
     }
 

@@ -112,3 +112,19 @@ fn a_lone_impulse_history_gives_a_disturbance_along_the_feedback() {
     let below = e.velocity(&[(1, 1.0)], one.iter(), cells, 1e-5, 5e-4, 10.0);
     assert!(below[1] < 0.0 && below[1] > u1[1], "{below:?} {u1:?}");
 }
+
+/// The one-axis kernel (what the scene's estimate builds) is the full kernel's entry along that
+/// axis bit for bit, zero elsewhere, on anisotropic cells.
+#[test]
+fn the_one_axis_kernel_is_the_full_kernels_entry() {
+    let dims = [1e-3, 1.5e-3, 0.8e-3];
+    let full = LatticeKernel::new(dims, 1e-5, 5e-4, 2, 6);
+    let y = LatticeKernel::along(1, dims, 1e-5, 5e-4, 2, 6);
+    for age in 1..=6 {
+        for o in [[0, 0, 0], [0, 1, 0], [1, -2, 0], [2, 2, -1]] {
+            let (f, p) = (full.response(age, o).unwrap(), y.response(age, o).unwrap());
+            assert_eq!(f[1][1].to_bits(), p[1][1].to_bits(), "age {age} offset {o:?}");
+            assert!((0..3).all(|a| (0..3).all(|b| (a, b) == (1, 1) || p[a][b] == 0.0)));
+        }
+    }
+}
