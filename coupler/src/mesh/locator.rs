@@ -163,9 +163,8 @@ impl CellLocator {
         // One number for the mesh: a cell's guarantee depends on its neighbours' shapes too.
         let regular = excess <= MAX_EXCESS_FOR_SLACK;
         if regular {
-            for e in &mut cells {
-                let h = e.tol / opts.rel_tol;
-                e.alone = SLACK_SAFETY * (2.0 * e.tol + excess * h);
+            for (e, v) in cells.iter_mut().zip(mesh.cell_volumes()) {
+                e.alone = SLACK_SAFETY * (2.0 * e.tol + excess * v.cbrt());
             }
         }
         let bounds = mesh.bounds();
