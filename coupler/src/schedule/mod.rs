@@ -383,13 +383,9 @@ fn drive(
             Some(FluidPeer::new(Ranks::new(fluid_spec.label.clone(), vec![fluid_channel.spawn(case, &fluid_spec, seg, hang.clone(), startup, interrupt)?]), None, n_cells))
         }
         (_, cells) => {
-            let mpirun = dem_ranks::find_mpirun()?;
             let mut args: Vec<std::ffi::OsString> = vec!["-parallel".into()];
             args.extend(fluid_spec.args.iter().cloned());
-            let scratch = fluid_scratch.insert(mpi_scratch::MpiScratch::create("fluid").map_err(|e| RunError::Channel(format!("a directory for Open MPI's shared memory: {e}")))?);
-            let mut mpirun_args = mpi_hosts::mpirun_options(case, mpi_hosts::Code::Fluid, &forwarded(&fluid_spec, &fluid_channel));
-            mpirun_args.extend(dem_ranks::mpirun_args(fluid_n, scratch.path(), &fluid_spec.program, &args));
-            let ranked = PeerSpec { args: mpirun_args, program: mpirun, ..fluid_spec.clone() };
+            let ranked = under_mpirun(case, mpi_hosts::Code::Fluid, &fluid_spec, &fluid_channel, fluid_n, &args, &mut fluid_scratch)?;
             let peers = Peer::spawn_ranks(&ranked, fluid_segs, fluid_channel.rendezvous(case, &fluid_base)?, hang.clone(), startup, interrupt)?;
             Some(FluidPeer::new(Ranks::new(format!("{} on {fluid_n} MPI ranks", fluid_spec.label), peers), cells, n_cells))
         }
@@ -398,11 +394,7 @@ fn drive(
         let seg = dem_segs.into_iter().next().ok_or_else(|| RunError::Channel("no DEM segment".into()))?;
         Ranks::new(dem_spec.label.clone(), vec![dem_channel.spawn(case, &dem_spec, seg, hang, startup, interrupt)?])
     } else {
-        let mpirun = dem_ranks::find_mpirun()?;
-        let scratch = dem_scratch.insert(mpi_scratch::MpiScratch::create("dem").map_err(|e| RunError::Channel(format!("a directory for Open MPI's shared memory: {e}")))?);
-        let mut mpirun_args = mpi_hosts::mpirun_options(case, mpi_hosts::Code::Dem, &forwarded(&dem_spec, &dem_channel));
-        mpirun_args.extend(dem_ranks::mpirun_args(ranks, scratch.path(), &dem_spec.program, &dem_spec.args));
-        let ranked = PeerSpec { args: mpirun_args, program: mpirun, ..dem_spec.clone() };
+        let ranked = under_mpirun(case, mpi_hosts::Code::Dem, &dem_spec, &dem_channel, ranks, &dem_spec.args, &mut dem_scratch)?;
         Ranks::new(format!("{} on {ranks} MPI ranks", dem_spec.label), Peer::spawn_ranks(&ranked, dem_segs, dem_channel.rendezvous(case, &dem_base)?, hang, startup, interrupt)?)
     };
     dem.set_substeps(spec.coupling.interval);
@@ -654,6 +646,22 @@ const FLUID_LABEL: &str = "OpenFOAM (tandemPisoFoam)";
 #[allow(clippy::too_many_arguments)]
 /// Stops both codes at the end of a run (or of a scene's look at the first state); a decomposed
 /// fluid's results are reconstructed so that the run directory reads like a serial run's.
+/// `spec` as mpirun starts it on `ranks` ranks with `args`: the code's hostfile and forwarded
+/// variables, its ranks' shared-memory files in a directory of the run's own (held in `scratch`,
+/// which the caller keeps until the ranks are gone).
+#[allow(clippy::too_many_arguments)]
+fn under_mpirun(case: &Case, code: mpi_hosts::Code, spec: &PeerSpec, channel: &channels::Channel, ranks: usize, args: &[std::ffi::OsString], scratch: &mut Option<mpi_scratch::MpiScratch>) -> Result<PeerSpec, RunError> {
+    let mpirun = dem_ranks::find_mpirun()?;
+    let label = match code {
+        mpi_hosts::Code::Dem => "dem",
+        mpi_hosts::Code::Fluid => "fluid",
+    };
+    let dir = scratch.insert(mpi_scratch::MpiScratch::create(label).map_err(|e| RunError::Channel(format!("a directory for Open MPI's shared memory: {e}")))?);
+    let mut mpirun_args = mpi_hosts::mpirun_options(case, code, &forwarded(spec, channel));
+    mpirun_args.extend(dem_ranks::mpirun_args(ranks, dir.path(), &spec.program, args));
+    Ok(PeerSpec { args: mpirun_args, program: mpirun, ..spec.clone() })
+}
+
 /// The variables mpirun must forward to the ranks (`-x`): the code's own settings, and over TCP
 /// the channel's address (ranks on this host would inherit them; ranks on others would not).
 fn forwarded<'a>(spec: &'a PeerSpec, channel: &channels::Channel) -> Vec<&'a str> {
