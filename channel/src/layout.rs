@@ -249,7 +249,8 @@ pub struct Header {
     /// Fluid density, kg/m^3 (coupler-written; the fluid peer divides SI inputs by it).
     pub rho: f64,
     /// Cumulative seconds the peer spent copying to and from this segment (peer-written), so the
-    /// coupler can book it as exchange rather than solver time.
+    /// coupler can book it as exchange rather than solver time. Computing what it copies (the
+    /// fluid's grad p and div tau) is the solver's work and not included.
     pub peer_copy_seconds: f64,
     /// Bit set of [`flags`] (coupler-written).
     pub flags: u32,

@@ -144,27 +144,35 @@ int main(int argc, char *argv[])
         channel.header().peer_copy_seconds += tandem::nowSeconds() - t0;
     };
 
-    // Outputs the coupler did not put in the segment are not computed.
+    // Outputs the coupler did not put in the segment are not computed. Computing grad p and
+    // div tau is the fluid's own work (as in CFDEM's force models): only the copies are timed
+    // as exchange (Header::peer_copy_seconds); the rest stays in the step's CFD time.
     auto writeOutputs = [&]()
     {
+        tmp<volVectorField> gradP;
+        tmp<volVectorField> divTauU;
+        tmp<volScalarField> nuLaminar;
+        if (channel.f64(tandem::GRAD_P_KINEMATIC, 3)) gradP = fvc::grad(p);
+        if (channel.f64(tandem::DIV_TAU_KINEMATIC, 3))
+        {
+            divTauU = tandemPhysics::divTau(turbulence->nuEff(), U);
+        }
+        if (channel.f64(tandem::NU, 1)) nuLaminar = laminarTransport.nu();
         const double t0 = tandem::nowSeconds();
         tandem::Header& hdr = channel.header();
         if (double* a = channel.f64(tandem::U, 3)) tandemIO::toArray(U.primitiveField(), a);
         if (double* a = channel.f64(tandem::P_KINEMATIC, 1)) tandemIO::toArray(p.primitiveField(), a);
         if (double* a = channel.f64(tandem::GRAD_P_KINEMATIC, 3))
         {
-            tandemIO::toArray(fvc::grad(p)().primitiveField(), a);
+            tandemIO::toArray(gradP().primitiveField(), a);
         }
         if (double* a = channel.f64(tandem::DIV_TAU_KINEMATIC, 3))
         {
-            tandemIO::toArray
-            (
-                tandemPhysics::divTau(turbulence->nuEff(), U)().primitiveField(), a
-            );
+            tandemIO::toArray(divTauU().primitiveField(), a);
         }
         if (double* a = channel.f64(tandem::NU, 1))
         {
-            tandemIO::toArray(laminarTransport.nu()().primitiveField(), a);
+            tandemIO::toArray(nuLaminar().primitiveField(), a);
         }
         hdr.time = runTime.value();
         hdr.count = static_cast<std::uint64_t>(mesh.nCells());
