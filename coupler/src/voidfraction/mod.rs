@@ -121,6 +121,13 @@ impl SphereCellMap {
     pub fn n_spheres(&self) -> usize {
         self.offsets.len().saturating_sub(1)
     }
+    /// Appends `other`'s spheres after this map's.
+    pub fn append(&mut self, other: &SphereCellMap) {
+        let base = self.cells.len() as u32;
+        self.offsets.extend(other.offsets.iter().skip(1).map(|o| o + base));
+        self.cells.extend_from_slice(&other.cells);
+        self.weights.extend_from_slice(&other.weights);
+    }
     /// (cells, weights) of sphere `i`.
     #[inline]
     pub fn sphere(&self, i: usize) -> (&[u32], &[f64]) {

@@ -48,41 +48,103 @@ fn add_count(map: &mut SphereCellMap, cell: usize, count: f64) {
 pub(super) struct LastStep {
     /// The previous step's map (swapped with the caller's at each step: no copy, no allocation).
     map: SphereCellMap,
-    /// Per row: the centre, radius and slack at which its entries were computed; slack
-    /// NEG_INFINITY: not reusable (new row, centre outside the mesh, a point outside the mesh).
+    /// Per row: the centre, radius and slack at which its entries were computed, and its centre
+    /// cell then (points outside the mesh went there).
+    rows: RowState,
+    /// Rows reused in the last step.
+    reused: usize,
+    /// One per worker when the rows are split between threads (kept: no allocation per step).
+    parts: Vec<Part>,
+}
+
+/// Per row: slack NEG_INFINITY: not reusable (new row, centre outside the mesh, a point
+/// outside the mesh).
+#[derive(Debug, Default)]
+struct RowState {
     x: Vec<[f64; 3]>,
     r: Vec<f64>,
     slack: Vec<f64>,
-    /// Per row: its centre cell then (points outside the mesh went there).
     cell: Vec<u32>,
-    /// Rows reused in the last step.
-    reused: usize,
 }
 
-impl LastStep {
-    /// The entries of row `i` if the sphere (`p`, `r`) may reuse them.
-    #[inline]
-    fn reusable(&self, i: usize, p: [f64; 3], r: f64, centre_cell: Option<usize>) -> Option<(&[u32], &[f64])> {
-        if i >= self.slack.len() || i >= self.map.n_spheres() || self.r[i] != r || centre_cell != Some(self.cell[i] as usize) {
-            return None;
-        }
-        let x = self.x[i];
-        let d = [p[0] - x[0], p[1] - x[1], p[2] - x[2]];
-        // False for a negative or NaN slack.
-        ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() < self.slack[i]).then(|| self.map.sphere(i))
+/// A contiguous range of `RowState`'s rows, owned by one worker.
+struct RowsMut<'a> {
+    x: &'a mut [[f64; 3]],
+    r: &'a mut [f64],
+    slack: &'a mut [f64],
+    cell: &'a mut [u32],
+}
+
+impl RowState {
+    fn resize(&mut self, n: usize) {
+        self.x.resize(n, [0.0; 3]);
+        self.r.resize(n, 0.0);
+        self.slack.resize(n, f64::NEG_INFINITY);
+        self.cell.resize(n, u32::MAX);
     }
 
-    fn record(&mut self, i: usize, p: [f64; 3], r: f64, centre_cell: Option<usize>, slack: f64) {
-        self.cell[i] = centre_cell.map_or(u32::MAX, |c| c as u32);
-        self.x[i] = p;
-        self.r[i] = r;
-        self.slack[i] = slack;
+    fn view(&mut self) -> RowsMut<'_> {
+        RowsMut { x: &mut self.x, r: &mut self.r, slack: &mut self.slack, cell: &mut self.cell }
     }
+}
+
+impl<'a> RowsMut<'a> {
+    fn split_at(self, k: usize) -> (RowsMut<'a>, RowsMut<'a>) {
+        let (xa, xb) = self.x.split_at_mut(k);
+        let (ra, rb) = self.r.split_at_mut(k);
+        let (sa, sb) = self.slack.split_at_mut(k);
+        let (ca, cb) = self.cell.split_at_mut(k);
+        (RowsMut { x: xa, r: ra, slack: sa, cell: ca }, RowsMut { x: xb, r: rb, slack: sb, cell: cb })
+    }
+
+    /// The previous entries of row `j` (local) = `i` (global) if the sphere (`p`, `r`) may
+    /// reuse them.
+    #[inline]
+    fn reusable<'m>(&self, prev: &'m SphereCellMap, j: usize, i: usize, p: [f64; 3], r: f64, centre_cell: Option<usize>) -> Option<(&'m [u32], &'m [f64])> {
+        if i >= prev.n_spheres() || self.r[j] != r || centre_cell != Some(self.cell[j] as usize) {
+            return None;
+        }
+        let x = self.x[j];
+        let d = [p[0] - x[0], p[1] - x[1], p[2] - x[2]];
+        // False for a negative or NaN slack.
+        ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() < self.slack[j]).then(|| prev.sphere(i))
+    }
+
+    #[inline]
+    fn record(&mut self, j: usize, p: [f64; 3], r: f64, centre_cell: Option<usize>, slack: f64) {
+        self.cell[j] = centre_cell.map_or(u32::MAX, |c| c as u32);
+        self.x[j] = p;
+        self.r[j] = r;
+        self.slack[j] = slack;
+    }
+}
+
+/// One worker's output: its rows' entries and its plane buffer.
+#[derive(Debug, Default)]
+struct Part {
+    map: SphereCellMap,
+    planes: Vec<u32>,
+}
+
+/// Rows per worker below which splitting costs more than it saves (a reused row is ~50 ns, a
+/// located one ~1 us; waking a worker ~10-50 us).
+const MIN_ROWS_PER_PART: usize = 2048;
+
+/// What every row's computation reads.
+struct Inputs<'a> {
+    locator: &'a CellLocator,
+    spheres: &'a Spheres<'a>,
+    centre_cells: &'a [Option<usize>],
+    offsets: &'a [[f64; 3]],
+    max_offset: f64,
+    fast_path: bool,
 }
 
 /// Fills `map` for all spheres from unit-ball sample `offsets` (all of equal volume share);
 /// `max_offset` is the largest |offset|. `fast_path` = false forces per-point location (tests).
-/// With `last`, rows that have not moved out of their slack keep their entries (fast path only).
+/// With `last`, rows that have not moved out of their slack keep their entries (fast path
+/// only), and the rows are split between rayon's threads when there are enough (each sphere's
+/// entries are its own: the same map whatever the split).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn distribute_points(
     locator: &CellLocator,
@@ -91,38 +153,70 @@ pub(super) fn distribute_points(
     offsets: &[[f64; 3]],
     max_offset: f64,
     fast_path: bool,
-    mut last: Option<&mut LastStep>,
+    last: Option<&mut LastStep>,
     map: &mut SphereCellMap,
 ) {
     let ns = centre_cells.len().min(spheres.len());
-    if let Some(l) = last.as_deref_mut() {
-        // The previous map is read while the new one is written into the other buffer.
-        std::mem::swap(map, &mut l.map);
-        l.x.resize(ns, [0.0; 3]);
-        l.r.resize(ns, 0.0);
-        l.slack.resize(ns, f64::NEG_INFINITY);
-        l.cell.resize(ns, u32::MAX);
-        l.reused = 0;
+    let inputs = Inputs { locator, spheres, centre_cells, offsets, max_offset, fast_path };
+    let Some(l) = last else {
+        let mut planes = Vec::with_capacity(32);
+        map.clear();
+        distribute_rows(&inputs, 0..ns, None, &mut planes, map);
+        return;
+    };
+    // The previous map is read while the new one is written into the other buffer.
+    std::mem::swap(map, &mut l.map);
+    l.rows.resize(ns);
+    let workers = rayon::current_num_threads().min(ns / MIN_ROWS_PER_PART).max(1);
+    l.parts.resize_with(workers, Part::default);
+    let prev = &l.map;
+    let rows = l.rows.view();
+    if workers == 1 {
+        map.clear();
+        l.reused = distribute_rows(&inputs, 0..ns, Some((prev, rows)), &mut l.parts[0].planes, map);
+        return;
     }
+    l.reused = split_rows(&inputs, 0..ns, prev, rows, &mut l.parts);
     map.clear();
+    for part in &l.parts {
+        map.append(&part.map);
+    }
+}
+
+/// Rows `range` split evenly over `parts` (one rayon task each); returns the rows reused.
+fn split_rows(inputs: &Inputs<'_>, range: std::ops::Range<usize>, prev: &SphereCellMap, rows: RowsMut<'_>, parts: &mut [Part]) -> usize {
+    if let [part] = parts {
+        part.map.clear();
+        return distribute_rows(inputs, range, Some((prev, rows)), &mut part.planes, &mut part.map);
+    }
+    let half = parts.len() / 2;
+    let mid = range.start + range.len() * half / parts.len();
+    let (ra, rb) = rows.split_at(mid - range.start);
+    let (pa, pb) = parts.split_at_mut(half);
+    let (a, b) = rayon::join(|| split_rows(inputs, range.start..mid, prev, ra, pa), || split_rows(inputs, mid..range.end, prev, rb, pb));
+    a + b
+}
+
+/// Appends rows `range`'s entries to `map`; with `last` (the previous map and these rows'
+/// state, indexed from `range.start`), reuses what it can. Returns the rows reused.
+fn distribute_rows(inputs: &Inputs<'_>, range: std::ops::Range<usize>, mut last: Option<(&SphereCellMap, RowsMut<'_>)>, planes: &mut Vec<u32>, map: &mut SphereCellMap) -> usize {
+    let Inputs { locator, spheres, centre_cells, offsets, max_offset, fast_path } = *inputs;
     let n = offsets.len() as f64;
-    // Face planes of the centre cell reached by the sphere's outermost point (one buffer per call).
-    let mut planes: Vec<u32> = Vec::with_capacity(32);
-    for (i, cc) in centre_cells.iter().enumerate().take(ns) {
-        let (p, r) = (spheres.x[i], spheres.r[i]);
-        if let Some((cells, weights)) = last.as_deref().filter(|_| fast_path).and_then(|l| l.reusable(i, p, r, *cc)) {
+    let mut reused = 0;
+    let first = range.start;
+    for i in range {
+        let (p, r, cc) = (spheres.x[i], spheres.r[i], centre_cells[i]);
+        if let Some((cells, weights)) = last.as_ref().filter(|_| fast_path).and_then(|(prev, rows)| rows.reusable(prev, i - first, i, p, r, cc)) {
             for (&c, &w) in cells.iter().zip(weights) {
                 map.push(c as usize, w);
             }
             map.end_sphere();
-            if let Some(l) = last.as_deref_mut() {
-                l.reused += 1;
-            }
+            reused += 1;
             continue;
         }
-        let slack = match *cc {
+        let slack = match cc {
             None => f64::NEG_INFINITY,
-            Some(c) if fast_path => sphere_fast(locator, p, r, r * max_offset, c, offsets, &mut planes, map),
+            Some(c) if fast_path => sphere_fast(locator, p, r, r * max_offset, c, offsets, planes, map),
             Some(c) => {
                 let start = map.cells.len();
                 for o in offsets {
@@ -134,10 +228,11 @@ pub(super) fn distribute_points(
             }
         };
         map.end_sphere();
-        if let Some(l) = last.as_deref_mut() {
-            l.record(i, p, r, *cc, slack);
+        if let Some((_, rows)) = last.as_mut() {
+            rows.record(i - first, p, r, cc, slack);
         }
     }
+    reused
 }
 
 /// One sphere's entries by the fast path (centre cell `c`, outermost point at `ball` from the

@@ -738,3 +738,40 @@ fn reuse_within_slack_matches_locating_afresh() {
         }
     }
 }
+
+/// Rows split between threads (three workers over 7000 spheres, uneven parts) give the map of
+/// one thread and of locating afresh, at the first step and when reusing at the next ones.
+#[test]
+fn rows_split_between_threads_give_the_same_map() {
+    let size = [0.01, 0.02, 0.01];
+    let mesh = graded_box(size, [6, 12, 6]);
+    let loc = CellLocator::new(&mesh);
+    let h = mesh.cell_volumes().iter().cloned().fold(f64::INFINITY, f64::min).cbrt();
+    let mut c = cloud(7000, [0.0; 3], size, 0.3 * h, 5);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+    let (split, single) = (Divided::new(0.3).unwrap(), Divided::new(0.3).unwrap());
+    let mut seed = 17;
+    let (mut a, mut b, mut fresh) = (SphereCellMap::default(), SphereCellMap::default(), SphereCellMap::default());
+    let mut reused = 0;
+    for step in 0..4 {
+        for x in c.x.iter_mut() {
+            for v in x.iter_mut() {
+                *v += 1e-3 * h * (lcg(&mut seed) - 0.5);
+            }
+        }
+        let mut cells = vec![None; c.r.len()];
+        loc.locate_many(&c.x, &mut cells);
+        let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None };
+        pool.install(|| split.distribute(&mesh, &loc, &sph, &cells, &mut a));
+        rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| single.distribute(&mesh, &loc, &sph, &cells, &mut b));
+        split.distribute_afresh(&loc, &sph, &cells, &mut fresh);
+        assert_eq!(a.n_spheres(), c.r.len());
+        for i in 0..c.r.len() {
+            assert_eq!(a.sphere(i), fresh.sphere(i), "step {step}, sphere {i}");
+            assert_eq!(a.sphere(i), b.sphere(i), "step {step}, sphere {i}");
+        }
+        reused += split.reused_last_step();
+        assert_eq!(split.reused_last_step(), single.reused_last_step(), "step {step}");
+    }
+    assert!(reused > c.r.len(), "{reused} rows reused in 4 steps");
+}
