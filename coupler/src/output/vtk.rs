@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! Particles as a legacy-VTK unstructured grid of vertices (ParaView and meshio read it).
-//! Written by hand: a dozen lines of a stable text format do not justify a dependency.
+//! Written by hand: a dozen lines of a stable text format do not justify a VTK dependency.
 
 use super::{io_err, OutputError};
 use std::io::Write;
@@ -17,36 +17,74 @@ pub struct ParticleFields<'a> {
 pub fn write_particles_vtk(path: &Path, time: f64, p: &ParticleFields) -> Result<(), OutputError> {
     let n = p.id.len();
     let file = std::fs::File::create(path).map_err(io_err(path))?;
-    let mut w = std::io::BufWriter::new(file);
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
+    // Shortest round-trip decimals by ryu: core's `{:e}` took ~1/4 of the coupler's CPU time on
+    // ErgunTestMPI with a VTK every 10 steps.
+    let mut num = Numbers::default();
     let mut body = || -> std::io::Result<()> {
         writeln!(w, "# vtk DataFile Version 3.0\ntandem particles t={time:e}\nASCII\nDATASET UNSTRUCTURED_GRID")?;
         writeln!(w, "POINTS {n} double")?;
-        for i in 0..n {
-            writeln!(w, "{:e} {:e} {:e}", p.x[i][0], p.x[i][1], p.x[i][2])?;
+        for x in p.x {
+            num.vec3(&mut w, x)?;
         }
         writeln!(w, "CELLS {n} {}", 2 * n)?;
         for i in 0..n {
-            writeln!(w, "1 {i}")?;
+            w.write_all(b"1 ")?;
+            num.int(&mut w, i)?;
         }
         writeln!(w, "CELL_TYPES {n}")?;
         for _ in 0..n {
-            writeln!(w, "1")?;
+            w.write_all(b"1\n")?;
         }
         writeln!(w, "POINT_DATA {n}\nSCALARS id int 1\nLOOKUP_TABLE default")?;
-        for i in 0..n {
-            writeln!(w, "{}", p.id[i])?;
+        for &id in p.id {
+            num.int(&mut w, id)?;
         }
         writeln!(w, "SCALARS radius double 1\nLOOKUP_TABLE default")?;
-        for i in 0..n {
-            writeln!(w, "{:e}", p.radius[i])?;
+        for &r in p.radius {
+            w.write_all(num.float(r))?;
+            w.write_all(b"\n")?;
         }
         for (name, a) in [("velocity", p.v), ("fluid_force", p.force)] {
             writeln!(w, "VECTORS {name} double")?;
-            for i in 0..n {
-                writeln!(w, "{:e} {:e} {:e}", a[i][0], a[i][1], a[i][2])?;
+            for x in a {
+                num.vec3(&mut w, x)?;
             }
         }
         w.flush()
     };
     body().map_err(io_err(path))
+}
+
+/// Number formatting buffers (ryu for floats, itoa for integers: both allocation-free).
+#[derive(Default)]
+struct Numbers {
+    f: ryu::Buffer,
+    i: itoa::Buffer,
+}
+
+impl Numbers {
+    /// A float as the shortest decimal that reads back to it; NaN and inf as core writes them.
+    fn float(&mut self, x: f64) -> &[u8] {
+        match x {
+            x if x.is_nan() => b"NaN",
+            f64::INFINITY => b"inf",
+            f64::NEG_INFINITY => b"-inf",
+            x => self.f.format_finite(x).as_bytes(),
+        }
+    }
+
+    fn vec3(&mut self, w: &mut impl Write, x: &[f64; 3]) -> std::io::Result<()> {
+        w.write_all(self.float(x[0]))?;
+        w.write_all(b" ")?;
+        w.write_all(self.float(x[1]))?;
+        w.write_all(b" ")?;
+        w.write_all(self.float(x[2]))?;
+        w.write_all(b"\n")
+    }
+
+    fn int(&mut self, w: &mut impl Write, i: impl itoa::Integer) -> std::io::Result<()> {
+        w.write_all(self.i.format(i).as_bytes())?;
+        w.write_all(b"\n")
+    }
 }
