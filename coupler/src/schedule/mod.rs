@@ -641,11 +641,6 @@ fn drive(
 
 const FLUID_LABEL: &str = "OpenFOAM (tandemPisoFoam)";
 
-/// One CFD step: tandem's inputs checked (written at `input_time`), the step, the fluid read back
-/// and checked; the fluid's time after it and whether it wrote a time directory.
-#[allow(clippy::too_many_arguments)]
-/// Stops both codes at the end of a run (or of a scene's look at the first state); a decomposed
-/// fluid's results are reconstructed so that the run directory reads like a serial run's.
 /// `spec` as mpirun starts it on `ranks` ranks with `args`: the code's hostfile and forwarded
 /// variables, its ranks' shared-memory files in a directory of the run's own (held in `scratch`,
 /// which the caller keeps until the ranks are gone).
@@ -672,6 +667,8 @@ fn forwarded<'a>(spec: &'a PeerSpec, channel: &channels::Channel) -> Vec<&'a str
     v
 }
 
+/// Stops both codes at the end of a run (or of a scene's look at the first state); a decomposed
+/// fluid's results are reconstructed so that the run directory reads like a serial run's.
 fn stop_peers(dem: &mut Ranks, fluid: Option<&mut FluidPeer>, limit: Duration, fluid_dir: &Path, fluid_n: usize) -> Result<(), RunError> {
     dem.stop(limit)?;
     if let Some(fluid) = fluid {
@@ -684,6 +681,9 @@ fn stop_peers(dem: &mut Ranks, fluid: Option<&mut FluidPeer>, limit: Duration, f
     Ok(())
 }
 
+/// One CFD step: tandem's inputs checked (written at `input_time`), the step, the fluid read back
+/// and checked; the fluid's time after it and whether it wrote a time directory.
+#[allow(clippy::too_many_arguments)]
 fn step_fluid(
     fluid: &mut FluidPeer,
     k: u64,
