@@ -164,6 +164,10 @@ struct CalibrateArgs {
     /// Weight of each sphere's drag error in the cost beside the clump's (0: clump Cd only).
     #[arg(long, default_value_t = tandem::calibrate::fit::FitOptions::default().sphere_weight)]
     sphere_weight: f64,
+    /// Divide out the mesh's own error, measured on the dataset's lone sphere at each Re, from
+    /// every sphere's drag before fitting (the cases share the cells per diameter).
+    #[arg(long)]
+    mesh_bias: bool,
 }
 
 #[derive(clap::Args)]
@@ -529,6 +533,7 @@ fn calibrate(a: CalibrateArgs) -> anyhow::Result<()> {
         hold_out_shape: a.hold_out_shape,
         hold_out_re: a.hold_out_re,
         command,
+        mesh_bias: a.mesh_bias,
     };
     let c = tandem::calibrate::calibrate(&opt, &|line| eprintln!("{line}"))?;
     print!("{}", c.markdown);

@@ -14,6 +14,7 @@
 //! Hoelzer-Sommerfeld and Ganser.
 
 pub mod fit;
+pub mod mesh_bias;
 pub mod model;
 pub mod report;
 pub mod sample;
@@ -44,6 +45,8 @@ pub struct CalibrateOptions {
     pub hold_out_re: Option<f64>,
     /// The command line that ran the calibration, for the files' provenance.
     pub command: String,
+    /// Divide out the mesh's error measured on the dataset's lone sphere ([`mesh_bias`]).
+    pub mesh_bias: bool,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -93,14 +96,22 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     let rows = dataset::read(&opt.dataset)?;
     let base = opt.dataset.parent().unwrap_or(Path::new("."));
     let unsettled = rows.iter().filter(|r| !r.converged).count();
-    let samples = Sample::from_rows(&rows, base)?;
+    let mut samples = Sample::from_rows(&rows, base)?;
     if samples.is_empty() {
         return Err(CalibrateError::Input(format!("{}: no rows", opt.dataset.display())));
     }
     std::fs::create_dir_all(&opt.out_dir).map_err(|source| CalibrateError::Write { path: opt.out_dir.clone(), source })?;
     let curve = opt.fit.curve;
+    let bias = if opt.mesh_bias { mesh_bias::sphere_bias(&samples, curve) } else { vec![] };
+    if opt.mesh_bias && bias.is_empty() {
+        return Err(CalibrateError::Input(format!("{}: --mesh-bias needs lone-sphere rows (shape sphere) to measure the mesh's error on", opt.dataset.display())));
+    }
+    mesh_bias::correct(&mut samples, &bias);
     let mut md = String::new();
     let _ = writeln!(md, "# Calibration of the multi-sphere shading factor W\n\nDataset: `{}` ({} rows, {} not settled to the Cd tolerance).  \nCommand: `{}`  \nSphere curve: {} (use the files with `sphere_curve = \"{}\"`). {} swarms (seeds {} + k) of {} particles x {} iterations, each polished by Nelder-Mead, {} rounds x {} iterations; the best kept. Sphere weight {} (0: the cost is the clump Cd only).\n", opt.dataset.display(), rows.len(), unsettled, opt.command, curve.word(), curve.word(), opt.fit.starts, opt.fit.seed, opt.fit.particles, opt.fit.iterations, opt.fit.polish_rounds, opt.fit.polish_iterations, opt.fit.sphere_weight);
+    if !bias.is_empty() {
+        let _ = writeln!(md, "Mesh error divided out (`--mesh-bias`, calibrate/mesh_bias.rs): the dataset's lone sphere over {} is {}; every sphere's drag is divided by that ratio at its own Re (log-linear between, held beyond), every clump's Cd by its spheres' drag-weighted mean. The tables below compare against the corrected CFD.\n", curve.word(), bias.iter().map(|(re, b)| format!("{b:.4} at Re {re}")).collect::<Vec<_>>().join(", "));
+    }
 
     // Fits on all samples.
     let mut fitted = Vec::new();
@@ -109,7 +120,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
         let r = fit(&samples, &o)?;
         let file = opt.out_dir.join(format!("multisphere-{}.toml", reduction.word()));
         let provenance = format!(
-            "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd{} of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 simpleFoam, {}); RMS relative error {:.2} %. Command: {}",
+            "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd{} of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 simpleFoam, {}){}; RMS relative error {:.2} %. Command: {}",
             reduction.word(),
             reduction.n_free(),
             o.seed,
@@ -117,6 +128,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
             curve.word(),
             samples.len(),
             opt.dataset.display(),
+            if bias.is_empty() { "" } else { ", the mesh error of the dataset's lone sphere divided out" },
             100.0 * r.rms,
             opt.command
         );
