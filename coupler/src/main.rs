@@ -168,6 +168,12 @@ struct CalibrateArgs {
     /// every sphere's drag before fitting (the cases share the cells per diameter).
     #[arg(long)]
     mesh_bias: bool,
+    /// Fit only the rows with Re >= this (on d_v).
+    #[arg(long, default_value_t = 0.0)]
+    re_min: f64,
+    /// Fit only the rows with Re <= this (on d_v).
+    #[arg(long, default_value_t = f64::INFINITY)]
+    re_max: f64,
 }
 
 #[derive(clap::Args)]
@@ -534,6 +540,7 @@ fn calibrate(a: CalibrateArgs) -> anyhow::Result<()> {
         hold_out_re: a.hold_out_re,
         command,
         mesh_bias: a.mesh_bias,
+        re_range: (a.re_min, a.re_max),
     };
     let c = tandem::calibrate::calibrate(&opt, &|line| eprintln!("{line}"))?;
     print!("{}", c.markdown);

@@ -13,10 +13,15 @@ use crate::clumps::drag::SphereCurve;
 
 /// (Re, b) of the lone-sphere samples, by Re; empty when the dataset has none.
 pub fn sphere_bias(samples: &[Sample], curve: SphereCurve) -> Vec<(f64, f64)> {
-    let mut b: Vec<(f64, f64)> = samples.iter().filter(|s| s.spheres.len() == 1).map(|s| (s.re, s.cd_ref / curve.cd_re(s.re))).collect();
+    let mut b: Vec<(f64, f64)> = samples.iter().filter(|s| s.spheres.len() == 1 && s.re > 0.0).map(|s| (s.re, s.cd_ref / curve_cd(curve, s.re))).collect();
     b.sort_by(|x, y| x.0.total_cmp(&y.0));
     b.dedup_by(|x, y| x.0 == y.0);
     b
+}
+
+/// The curve's Cd at `re` > 0 (the curves give Cd Re, finite at 0).
+fn curve_cd(curve: SphereCurve, re: f64) -> f64 {
+    curve.cd_re(re) / re
 }
 
 /// b at `re` from `table` (linear in log Re, constant beyond its ends); 1 for an empty table.
@@ -76,13 +81,17 @@ mod tests {
         let base = std::path::Path::new(".");
         let (sphere, chain) = (ShapeSpec::parse("sphere", base).unwrap(), ShapeSpec::parse("chain2", base).unwrap());
         let z = Unit::new_normalize(Vector3::z());
-        let lone = |re: f64, b: f64| Sample::new(&sphere, "z", &z, re, b * curve.cd_re(re), vec![b * curve.cd_re(re)]);
+        // Clift's Cd at Re 1 and 100 by its published formulas (Clift, Grace & Weber Table 5.2):
+        // 24/Re (1 + 0.1315 Re^(0.82 - 0.05 log10 Re)) for 0.01 < Re <= 20,
+        // 24/Re (1 + 0.1935 Re^0.6305) for 20 <= Re <= 260.
+        let clift = |re: f64| if re <= 20.0 { 24.0 / re * (1.0 + 0.1315 * re.powf(0.82 - 0.05 * re.log10())) } else { 24.0 / re * (1.0 + 0.1935 * re.powf(0.6305)) };
+        let lone = |re: f64, b: f64| Sample::new(&sphere, "z", &z, re, b * clift(re), vec![b * clift(re)]);
         let mut samples = vec![lone(1.0, 1.01), lone(100.0, 1.05), Sample::new(&chain, "z", &z, 100.0, 0.9, vec![1.2, 0.4])];
         let table = sphere_bias(&samples, curve);
         assert_eq!(table.len(), 2);
         correct(&mut samples, &table);
         for s in &samples[..2] {
-            assert!((s.cd_ref / curve.cd_re(s.re) - 1.0).abs() < 1e-12, "{}", s.cd_ref);
+            assert!((s.cd_ref / clift(s.re) - 1.0).abs() < 1e-9, "{}", s.cd_ref);
         }
         let (d_v, d) = (samples[2].clump.d_v, samples[2].spheres[0].d);
         assert!(d < d_v);

@@ -47,6 +47,8 @@ pub struct CalibrateOptions {
     pub command: String,
     /// Divide out the mesh's error measured on the dataset's lone sphere ([`mesh_bias`]).
     pub mesh_bias: bool,
+    /// Only the rows with Re (on d_v) in this range are read (inclusive).
+    pub re_range: (f64, f64),
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -96,9 +98,11 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     let rows = dataset::read(&opt.dataset)?;
     let base = opt.dataset.parent().unwrap_or(Path::new("."));
     let unsettled = rows.iter().filter(|r| !r.converged).count();
+    let (re_lo, re_hi) = opt.re_range;
+    let rows: Vec<_> = rows.into_iter().filter(|r| r.re >= re_lo && r.re <= re_hi).collect();
     let mut samples = Sample::from_rows(&rows, base)?;
     if samples.is_empty() {
-        return Err(CalibrateError::Input(format!("{}: no rows", opt.dataset.display())));
+        return Err(CalibrateError::Input(format!("{}: no rows with Re in {re_lo}..{re_hi}", opt.dataset.display())));
     }
     std::fs::create_dir_all(&opt.out_dir).map_err(|source| CalibrateError::Write { path: opt.out_dir.clone(), source })?;
     let curve = opt.fit.curve;
