@@ -333,6 +333,7 @@ fn install_signal_handlers() {
 
 fn main() {
     let cli = Cli::parse();
+    one_coupler_thread_unless_asked();
     let code = match run(cli) {
         Ok(()) => 0,
         Err(e) => {
@@ -518,6 +519,21 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             finish(outcome, Some(&case))
         }
+    }
+}
+
+/// The coupler's own stages run on one thread unless RAYON_NUM_THREADS says otherwise: in a
+/// coupled run the peers own the cores, and rayon's idle workers spinning after each parallel
+/// stage took them from LIGGGHTS (ErgunTestMPI serial, idle 2-core machine: 34.3-37.6 s wall with
+/// the default pool against 30.5-30.8 s with one thread; the coupling stage itself was no faster).
+/// Measured again 2026-12-23 with the void fraction split between threads: 2 threads took the
+/// coupling from 0.69-0.80 s to 0.58-0.77 s and cost nothing visible on an idle machine (totals
+/// 33.2-34.5 s against 33.8-34.1 s serial), but on a loaded one the totals scattered by 20 %
+/// either way: not enough to make it the default for a 0.1 s gain.
+fn one_coupler_thread_unless_asked() {
+    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        // Fails only if a pool exists already, which then is what the caller asked for.
+        let _ = rayon::ThreadPoolBuilder::new().num_threads(1).build_global();
     }
 }
 
