@@ -7,6 +7,9 @@
 # - OpenFOAM alone: tandemPisoFoam without a channel on the case's mesh (eps = 1, no particles),
 #   200 steps of 5e-4 s;
 # - tandem: `tandem run` of the imported case (as scripts/side-by-side-ergun.sh), coupled part.
+# Two more LIGGGHTS runs split the gap: with the coupled script's per-10-step thermo and print
+# kept (a reduce over the contact force standing in for the drag property), and the same in 200
+# chunks of `run 50 pre no post no` as a coupled run (and native CFDEM) runs it.
 # Usage: scripts/serial-floor-ergun.sh [WORK_DIR] [SETS]   (needs an idle machine)
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -37,7 +40,17 @@ for l in open(sys.argv[1]).read().splitlines():
     if t.startswith('run'):
         l = 'run 10000'
     out.append(l)
-open(sys.argv[2], 'w').write('\n'.join(out) + '\n')
+s = '\n'.join(out) + '\n'
+open(sys.argv[2], 'w').write(s)
+out_lines = """compute     explDrag all reduce update_on_run_end yes sum fx fy fz
+variable    dX equal c_explDrag[1]
+variable    dY equal c_explDrag[2]
+variable    dZ equal c_explDrag[3]
+fix         extra all print 10 "${time} ${dX} ${dY} ${dZ} ${dX} ${dY} ${dZ}" file ../DEM/post/forces_alone.txt title "# time"
+thermo_style    custom step atoms ke c_rke vol c_centerOfMass[3] c_explDrag[1] c_explDrag[2] c_explDrag[3] c_explDrag[1] c_explDrag[2] c_explDrag[3]"""
+s = s.replace('thermo_style    custom step atoms ke c_rke vol c_centerOfMass[3]', out_lines)
+open(sys.argv[2] + '_out', 'w').write(s)
+open(sys.argv[2] + '_chunks', 'w').write(s.replace('run 10000', 'run 50\nlabel chunks\nvariable k loop 199\nrun 50 pre no post no\nnext k\njump SELF chunks'))
 PY
 (cd "$work/case/CFD" && blockMesh > log.blockMesh)
 "$tandem" import-cfdem "$work/case" --out "$work/case.toml" > /dev/null
@@ -47,11 +60,16 @@ for s in $(seq 1 "$sets"); do
     # Beside DEM/: the script's paths are ../DEM/...
     mkdir -p "$work/case/alone$s"
     t0=$(secs); (cd "$work/case/alone$s" && liggghts -in ../DEM/in.alone > log.alone); t1=$(secs)
+    (cd "$work/case/alone$s" && liggghts -in ../DEM/in.alone_out > log.alone_out && liggghts -in ../DEM/in.alone_chunks > log.alone_chunks)
     rm -rf "$work/f$s" && cp -r "$work/case/CFD" "$work/f$s"
     t2=$(secs); (cd "$work/f$s" && "$repo/build/bin/tandemPisoFoam" > log.alone); t3=$(secs)
     "$tandem" run "$work/case.toml" --out "$work/t$s" --plain > "$work/t$s.log" 2>&1
-    python3 - "$work/t$s/run.json" "$t0" "$t1" "$t2" "$t3" <<'PY'
-import json, sys
+    python3 - "$work/t$s/run.json" "$t0" "$t1" "$t2" "$t3" "$work/case/alone$s" "$work/t$s/log.liggghts-screen" <<'PY'
+import json, re, sys
+def loops(p):
+    return sum(float(m.group(1)) for m in re.finditer(r"Loop time of ([0-9.eE+-]+)", open(p, errors="replace").read()))
+a = sys.argv[6]
+print(f"LIGGGHTS run loops: alone {loops(a + '/log.alone'):.1f} s, with the output {loops(a + '/log.alone_out'):.1f} s, and in 200 chunks {loops(a + '/log.alone_chunks'):.1f} s; in the coupled run {loops(sys.argv[7]):.1f} s")
 r = json.load(open(sys.argv[1]))
 w = r["wall_seconds"]
 l, f = float(sys.argv[3]) - float(sys.argv[2]), float(sys.argv[5]) - float(sys.argv[4])
