@@ -64,14 +64,10 @@ struct Numbers {
 }
 
 impl Numbers {
-    /// A float as the shortest decimal that reads back to it; NaN and inf as core writes them.
+    /// A float as the shortest decimal that reads back to it (ryu writes NaN, inf and -inf as
+    /// core does).
     fn float(&mut self, x: f64) -> &[u8] {
-        match x {
-            x if x.is_nan() => b"NaN",
-            f64::INFINITY => b"inf",
-            f64::NEG_INFINITY => b"-inf",
-            x => self.f.format_finite(x).as_bytes(),
-        }
+        self.f.format(x).as_bytes()
     }
 
     fn vec3(&mut self, w: &mut impl Write, x: &[f64; 3]) -> std::io::Result<()> {
@@ -86,5 +82,20 @@ impl Numbers {
     fn int(&mut self, w: &mut impl Write, i: impl itoa::Integer) -> std::io::Result<()> {
         w.write_all(self.i.format(i).as_bytes())?;
         w.write_all(b"\n")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Numbers;
+
+    /// Non-finite values come out as core's `{}` writes them (what readers of the old files saw).
+    #[test]
+    fn non_finite_numbers_read_as_before() {
+        let mut n = Numbers::default();
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(std::str::from_utf8(n.float(x)).unwrap(), format!("{x:e}"));
+        }
+        assert_eq!(std::str::from_utf8(n.float(-3.25e-3)).unwrap().parse::<f64>().unwrap(), -3.25e-3);
     }
 }
