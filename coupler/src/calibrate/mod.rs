@@ -97,9 +97,9 @@ fn write(path: &Path, text: &str) -> Result<(), CalibrateError> {
 pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibration, CalibrateError> {
     let rows = dataset::read(&opt.dataset)?;
     let base = opt.dataset.parent().unwrap_or(Path::new("."));
-    let unsettled = rows.iter().filter(|r| !r.converged).count();
     let (re_lo, re_hi) = opt.re_range;
     let rows: Vec<_> = rows.into_iter().filter(|r| r.re >= re_lo && r.re <= re_hi).collect();
+    let unsettled = rows.iter().filter(|r| !r.converged).count();
     let mut samples = Sample::from_rows(&rows, base)?;
     if samples.is_empty() {
         return Err(CalibrateError::Input(format!("{}: no rows with Re in {re_lo}..{re_hi}", opt.dataset.display())));
