@@ -123,7 +123,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Drag of fixed particles by CFD (blockMesh + snappyHexMesh + simpleFoam, forces function
+    /// Drag of fixed particles by CFD (blockMesh + snappyHexMesh + simpleFoam, or pimpleFoam time-averaged; forces function
     /// objects): one dataset row per shape, orientation and Re; resumes a partly done dataset.
     DragCfd(DragCfdArgs),
     /// Fit the W coefficients of MultiSphereDrag to a drag-cfd dataset (particle swarm,
@@ -214,9 +214,23 @@ struct DragCfdArgs {
     /// of the standard-curve Cd at the case's Re.
     #[arg(long, default_value_t = tandem::dragcfd::CaseSettings::default().cd_tolerance)]
     cd_tolerance: f64,
-    /// Iteration limit per case.
+    /// Iteration limit per case (steady).
     #[arg(long, default_value_t = tandem::dragcfd::CaseSettings::default().max_iterations)]
     max_iterations: u32,
+    /// steady (simpleFoam, until Cd settles) or transient (pimpleFoam from an impulsive start,
+    /// forces time-averaged: for the unsteady wakes above Re ~270). Part of a case's key: a
+    /// transient case does not replace a steady one in the dataset.
+    #[arg(long, default_value = "steady")]
+    solver: tandem::dragcfd::FlowSolver,
+    /// Transient: simulated time in body extents / U.
+    #[arg(long, default_value_t = tandem::dragcfd::TransientSettings::default().span)]
+    span: f64,
+    /// Transient: the forces are averaged from this fraction of the span on.
+    #[arg(long, default_value_t = tandem::dragcfd::TransientSettings::default().average_from)]
+    average_from: f64,
+    /// Transient: largest Courant number.
+    #[arg(long, default_value_t = tandem::dragcfd::TransientSettings::default().max_courant)]
+    max_courant: f64,
     /// Keep meshes and fields of finished cases.
     #[arg(long)]
     keep_fields: bool,
@@ -565,7 +579,7 @@ fn calibrate(a: CalibrateArgs) -> anyhow::Result<()> {
 }
 
 fn drag_cfd(a: DragCfdArgs) -> anyhow::Result<()> {
-    use tandem::dragcfd::{batch, BatchOptions, CaseSettings, Plan, ShapeSpec};
+    use tandem::dragcfd::{batch, BatchOptions, CaseSettings, Plan, ShapeSpec, TransientSettings};
     let cwd = std::env::current_dir()?;
     let shapes = a.shapes.iter().map(|w| ShapeSpec::parse(w, &cwd)).collect::<Result<Vec<_>, _>>()?;
     for &re in &a.reynolds {
@@ -578,6 +592,8 @@ fn drag_cfd(a: DragCfdArgs) -> anyhow::Result<()> {
         domain_widths_low_re: a.domain_low_re,
         cd_tolerance: a.cd_tolerance,
         max_iterations: a.max_iterations,
+        solver: a.solver,
+        transient: TransientSettings { span: a.span, average_from: a.average_from, max_courant: a.max_courant, ..TransientSettings::default() },
         ..CaseSettings::default()
     };
     settings.check()?;

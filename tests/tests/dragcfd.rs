@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! CI-sized check of `tandem drag-cfd` on the real OpenFOAM (blockMesh, snappyHexMesh,
 //! simpleFoam, forces function objects): one coarse sphere at Re 100, end to end, against the
-//! standard drag curve; then the same command again, which must find the case done.
+//! standard drag curve; then the same command again, which must find the case done; then the
+//! same case transient (pimpleFoam, time-averaged), which must give the steady Cd.
 
 use std::collections::HashMap;
 
@@ -54,5 +55,25 @@ fn coarse_sphere_at_re_100_follows_the_standard_curve_and_resumes() {
     assert!(again.status.success(), "{log2}");
     assert!(log2.contains("1 already in"), "{log2}");
     assert_eq!(std::fs::read_to_string(&dataset).unwrap(), text);
+
+    // Transient (pimpleFoam, the forces time-averaged over the second half): at Re 100 the
+    // wake is steady, so the average must be the steady solution of the same mesh, up to what
+    // is left of the impulsive start and PISO's time-step-dependent face fluxes (measured
+    // -0.08 %); 1 % is the transient runs' own settling tolerance. A new row: the solver is
+    // part of the case's key.
+    let transient = ["drag-cfd", "--shape", "sphere", "--re", "100", "--cells-per-d", "8", "--jobs", "1", "--dataset", ds, "--solver", "transient", "--span", "40"];
+    let out = tandem(&transient);
+    let log3 = format!("{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{log3}");
+    assert!(log3.contains("halves of the average"), "{log3}");
+    let text = std::fs::read_to_string(&dataset).unwrap();
+    let r = rows(&text);
+    assert_eq!(r.len(), 2, "{text}");
+    assert_eq!((r[1]["solver"].as_str(), r[1]["converged"].as_str()), ("transient-laminar", "true"), "{text}");
+    let cd_t: f64 = r[1]["cd"].parse().unwrap();
+    assert!((cd_t / cd - 1.0).abs() < 0.01, "transient Cd {cd_t} vs steady {cd}");
+    // Time steps, not iterations: 40 d/U at a Courant-limited step of ~0.1 d/U.
+    let steps: f64 = r[1]["iterations"].parse().unwrap();
+    assert!(steps > 300.0, "{steps} time steps");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -153,13 +153,15 @@ pub fn run(plan: &Plan, opts: &BatchOptions, log: &(dyn Fn(&str) + Sync)) -> Res
                 match outcome {
                     Ok(r) => {
                         let row = row_of(spec, &r);
+                        let halves = r.cd_halves.map(|[a, b]| format!(" (halves of the average {a:.5} / {b:.5})")).unwrap_or_default();
                         let line = format!(
-                            "[{k}/{}] {}: Cd {:.5}, {} cells, {} iterations{}, {:.0} s (ETA {:.0} min)",
+                            "[{k}/{}] {}: Cd {:.5}{halves}, {} cells, {} {}{}, {:.0} s (ETA {:.0} min)",
                             todo.len(),
                             spec.name(),
                             r.cd,
                             r.cells,
                             r.iterations,
+                            if r.cd_halves.is_some() { "time steps" } else { "iterations" },
                             if r.converged { "" } else { " (NOT settled)" },
                             t.elapsed().as_secs_f64(),
                             eta / 60.0

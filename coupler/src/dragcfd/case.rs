@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! One fixed-particle drag case: write it, mesh it (blockMesh, snappyHexMesh), solve it
-//! (simpleFoam) and read the forces: Cd, lift and torque of the clump, drag of each sphere.
+//! (simpleFoam, or pimpleFoam and a time average) and read the forces: Cd, lift and torque of
+//! the clump, drag of each sphere.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -9,9 +10,9 @@ use std::time::Instant;
 use nalgebra::Vector3;
 
 use super::body::{place, sphere_patch, stl, Orientation, PlacedBody};
-use super::dicts::{case_files, FORCES_PREFIX, U_INF};
+use super::dicts::{case_files, transient_end, FORCES_PREFIX, U_INF};
 use super::foam::{self, FoamError};
-use super::settings::{CaseSettings, MeshPlan};
+use super::settings::{CaseSettings, FlowSolver, MeshPlan};
 use super::shape::ShapeSpec;
 use crate::clumps::ClumpProperties;
 use crate::drag::Clift;
@@ -49,8 +50,11 @@ pub struct CaseResult {
     pub viscous_share: f64,
     pub cells: u64,
     pub iterations: u64,
-    /// Whether Cd settled (the run stopped before the iteration limit).
+    /// Whether Cd settled: steady, the run stopped before the iteration limit; transient, the
+    /// two halves of the averaging window agree ([`super::TransientSettings::tolerance`]).
     pub converged: bool,
+    /// Transient only: Cd averaged over the first and the second half of the averaging window.
+    pub cd_halves: Option<[f64; 2]>,
     pub mesh_seconds: f64,
     pub solve_seconds: f64,
 }
@@ -110,7 +114,7 @@ pub fn run_case(spec: &CaseSpec, dir: &Path) -> Result<CaseResult, CaseError> {
     let cells = foam::cell_count(dir)?;
     let mesh_seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    foam::run("simpleFoam", dir, &[])?;
+    foam::run(spec.settings.solver.application(), dir, &[])?;
     let solve_seconds = t1.elapsed().as_secs_f64();
     let mut r = read_result(spec, &body, dir)?;
     r.cells = cells;
@@ -119,38 +123,73 @@ pub fn run_case(spec: &CaseSpec, dir: &Path) -> Result<CaseResult, CaseError> {
     Ok(r)
 }
 
-/// Reads the forces of a solved case (cells and timings left 0).
+/// Reads the forces of a solved case (cells and timings left 0): steady, the last iteration's;
+/// transient, their time average over the averaging window.
 pub fn read_result(spec: &CaseSpec, body: &PlacedBody, dir: &Path) -> Result<CaseResult, CaseError> {
     let q = 0.5 * U_INF * U_INF;
     let area = 0.25 * PI * body.d_v * body.d_v;
+    let window = match spec.settings.solver {
+        FlowSolver::SteadyLaminar => None,
+        FlowSolver::TransientLaminar => {
+            let end = transient_end(body, &spec.settings);
+            Some((spec.settings.transient.average_from * end, end))
+        }
+    };
+    let average = |path: &Path, from: f64, to: f64| -> Result<foam::ForceRow, CaseError> {
+        foam::time_average(&foam::force_rows(path)?, from, to)
+            .ok_or_else(|| CaseError::Foam(FoamError::Output { path: path.into(), msg: format!("no time step between t = {from} and {to}: did the run end early?") }))
+    };
+    let reduce = |path: &Path| -> Result<foam::ForceRow, CaseError> {
+        match window {
+            None => Ok(foam::last_force_row(path)?),
+            Some((from, to)) => average(path, from, to),
+        }
+    };
     let mut force = Vector3::zeros();
     let mut moment = Vector3::zeros();
     let mut viscous = 0.0;
     let mut sphere_cd = Vec::new();
     let mut iterations = 0.0f64;
+    let mut halves = [0.0; 2];
     for (i, r) in body.radii.iter().enumerate() {
         let object = format!("{FORCES_PREFIX}{}", sphere_patch(i));
-        let f = foam::last_force_row(&foam::post_file(dir, &object, "force.dat"))?;
-        let m = foam::last_force_row(&foam::post_file(dir, &object, "moment.dat"))?;
+        let force_file = foam::post_file(dir, &object, "force.dat");
+        let f = reduce(&force_file)?;
+        let m = reduce(&foam::post_file(dir, &object, "moment.dat"))?;
         force += Vector3::from(f.total);
         moment += Vector3::from(m.total);
         viscous += f.viscous[0];
         sphere_cd.push(f.total[0] / (q * PI * r * r));
-        iterations = iterations.max(f.iteration);
+        match window {
+            None => iterations = iterations.max(f.iteration),
+            Some((from, to)) => {
+                iterations = iterations.max(foam::force_rows(&force_file)?.len() as f64);
+                let mid = 0.5 * (from + to);
+                halves[0] += average(&force_file, from, mid)?.total[0];
+                halves[1] += average(&force_file, mid, to)?.total[0];
+            }
+        }
     }
     let back = body.rotation.inverse();
     let lift = back * (Vector3::new(0.0, force.y, force.z) / (q * area));
     let torque = back * (moment / (q * area * body.d_v));
     let iterations = iterations.round() as u64;
+    let cd = force.x / (q * area);
+    let cd_halves = window.map(|_| halves.map(|h| h / (q * area)));
+    let converged = match cd_halves {
+        None => iterations < u64::from(spec.settings.max_iterations),
+        Some([a, b]) => ((a - b) / cd).abs() < spec.settings.transient.tolerance,
+    };
     Ok(CaseResult {
-        cd: force.x / (q * area),
+        cd,
         lift: lift.into(),
         torque: torque.into(),
         sphere_cd,
         viscous_share: viscous / force.x,
         cells: 0,
         iterations,
-        converged: iterations < u64::from(spec.settings.max_iterations),
+        converged,
+        cd_halves,
         mesh_seconds: 0.0,
         solve_seconds: 0.0,
     })

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! The OpenFOAM dictionaries of a fixed-particle drag case (v1912): blockMesh background cube,
-//! snappyHexMesh around the spheres' STL, simpleFoam (steady, laminar, SIMPLEC, linearUpwind),
-//! one `forces` object per sphere, a `forceCoeffs` object over all spheres and a
+//! snappyHexMesh around the spheres' STL, simpleFoam (steady, laminar, SIMPLEC, linearUpwind)
+//! or pimpleFoam (transient, laminar, PISO, backward in time, Courant-limited step), one
+//! `forces` object per sphere, a `forceCoeffs` object over all spheres and, when steady, a
 //! `runTimeControl` that ends the run when Cd has settled.
 //!
 //! Flow along +x: uniform inlet at x-min, pressure outlet at x-max, slip side walls.
@@ -10,7 +11,7 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 
 use super::body::{sphere_patch, PlacedBody};
-use super::settings::{CaseSettings, MeshPlan};
+use super::settings::{CaseSettings, FlowSolver, MeshPlan};
 
 /// Inflow speed, m/s (the case is built in units where U = 1 and d_s = 1).
 pub const U_INF: f64 = 1.0;
@@ -34,8 +35,8 @@ pub fn case_files(body: &PlacedBody, plan: &MeshPlan, s: &CaseSettings, re: f64,
         ("system/snappyHexMeshDict".into(), snappy(body, plan, s, &patches)),
         ("system/meshQualityDict".into(), header("dictionary", "meshQualityDict", "system") + "#includeEtc \"caseDicts/meshQualityDict\"\n"),
         ("system/controlDict".into(), control(body, s, &patches, cd_scale)),
-        ("system/fvSchemes".into(), schemes()),
-        ("system/fvSolution".into(), solution()),
+        ("system/fvSchemes".into(), schemes(s.solver)),
+        ("system/fvSolution".into(), solution(s.solver)),
         ("constant/transportProperties".into(), header("dictionary", "transportProperties", "constant") + &format!("transportModel Newtonian;\nnu {nu:.12e};\n")),
         ("constant/turbulenceProperties".into(), header("dictionary", "turbulenceProperties", "constant") + "simulationType laminar;\n"),
         ("0/U".into(), field_u()),
@@ -94,12 +95,32 @@ fn snappy(body: &PlacedBody, p: &MeshPlan, s: &CaseSettings, patches: &[String])
 fn control(body: &PlacedBody, s: &CaseSettings, patches: &[String], cd_scale: f64) -> String {
     let mut t = header("dictionary", "controlDict", "system");
     let area = 0.25 * PI * body.d_v * body.d_v;
+    match s.solver {
+        FlowSolver::SteadyLaminar => {
+            let _ = write!(
+                t,
+                "application simpleFoam;\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime {max};\ndeltaT 1;\n\
+                 writeControl timeStep;\nwriteInterval {max};\n",
+                max = s.max_iterations
+            );
+        }
+        FlowSolver::TransientLaminar => {
+            // The first step at a quarter of the surface cells' Courant limit: the impulsive
+            // start's pressure pulse; the step then grows to maxCo.
+            let _ = write!(
+                t,
+                "application pimpleFoam;\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime {end:.9};\ndeltaT {dt:.9e};\n\
+                 adjustTimeStep yes;\nmaxCo {co};\nwriteControl runTime;\nwriteInterval {end:.9};\n",
+                end = transient_end(body, s),
+                dt = 0.25 * s.transient.max_courant / (f64::from(s.cells_per_diameter) * U_INF),
+                co = s.transient.max_courant,
+            );
+        }
+    }
     let _ = write!(
         t,
-        "application simpleFoam;\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime {max};\ndeltaT 1;\n\
-         writeControl timeStep;\nwriteInterval {max};\npurgeWrite 0;\nwriteFormat binary;\nwritePrecision 10;\nwriteCompression off;\n\
-         timeFormat general;\ntimePrecision 6;\nrunTimeModifiable false;\n\nfunctions\n{{\n",
-        max = s.max_iterations
+        "purgeWrite 0;\nwriteFormat binary;\nwritePrecision 10;\nwriteCompression off;\n\
+         timeFormat general;\ntimePrecision 9;\nrunTimeModifiable false;\n\nfunctions\n{{\n"
     );
     for name in patches {
         let _ = write!(
@@ -113,34 +134,65 @@ fn control(body: &PlacedBody, s: &CaseSettings, patches: &[String], cd_scale: f6
         t,
         "    {COEFFS}\n    {{\n        type forceCoeffs;\n        libs (\"libforces.so\");\n        writeControl timeStep;\n        writeInterval 1;\n        log false;\n\
                  patches ({all});\n        rho rhoInf;\n        rhoInf 1;\n        CofR (0 0 0);\n        liftDir (0 0 1);\n        dragDir (1 0 0);\n        pitchAxis (0 1 0);\n\
-                 magUInf {U_INF};\n        lRef {dv:.12e};\n        Aref {area:.12e};\n    }}\n\
-             settled\n    {{\n        type runTimeControl;\n        libs (\"libutilityFunctionObjects.so\");\n        conditions\n        {{\n            cd\n            {{\n\
+                 magUInf {U_INF};\n        lRef {dv:.12e};\n        Aref {area:.12e};\n    }}\n",
+        dv = body.d_v,
+    );
+    if s.solver == FlowSolver::TransientLaminar {
+        t.push_str("}\n");
+        return t;
+    }
+    let _ = write!(
+        t,
+        "    settled\n    {{\n        type runTimeControl;\n        libs (\"libutilityFunctionObjects.so\");\n        conditions\n        {{\n            cd\n            {{\n\
                          type average;\n                functionObject {COEFFS};\n                fields (Cd);\n                tolerance {tol:.6e};\n\
                          window {win};\n                windowType approximate;\n            }}\n        }}\n        satisfiedAction end;\n    }}\n}}\n",
-        dv = body.d_v,
         tol = s.cd_tolerance * cd_scale,
         win = s.cd_window,
     );
     t
 }
 
-fn schemes() -> String {
+/// The end of a transient run: the span in body extents / U.
+pub fn transient_end(body: &PlacedBody, s: &CaseSettings) -> f64 {
+    s.transient.span * body.extent / U_INF
+}
+
+fn schemes(solver: FlowSolver) -> String {
+    // Steady: bounded convection (continuity errors of the unconverged iterations); transient:
+    // second-order backward differences, the wake's period resolved by the Courant limit.
+    let (ddt, div) = match solver {
+        FlowSolver::SteadyLaminar => ("steadyState", "bounded Gauss linearUpwind grad(U)"),
+        FlowSolver::TransientLaminar => ("backward", "Gauss linearUpwind grad(U)"),
+    };
     header("dictionary", "fvSchemes", "system")
-        + "ddtSchemes { default steadyState; }\n\
-           gradSchemes { default Gauss linear; grad(U) cellLimited Gauss linear 1; }\n\
-           divSchemes\n{\n    default none;\n    div(phi,U) bounded Gauss linearUpwind grad(U);\n    div((nuEff*dev2(T(grad(U))))) Gauss linear;\n}\n\
+        + &format!("ddtSchemes {{ default {ddt}; }}\n")
+        + "gradSchemes { default Gauss linear; grad(U) cellLimited Gauss linear 1; }\n"
+        + &format!("divSchemes\n{{\n    default none;\n    div(phi,U) {div};\n    div((nuEff*dev2(T(grad(U))))) Gauss linear;\n}}\n")
+        + "\
            laplacianSchemes { default Gauss linear limited corrected 0.5; }\n\
            interpolationSchemes { default linear; }\n\
            snGradSchemes { default limited corrected 0.5; }\n\
            wallDist { method meshWave; }\n"
 }
 
-fn solution() -> String {
-    header("dictionary", "fvSolution", "system")
-        + "solvers\n{\n    p { solver GAMG; smoother GaussSeidel; tolerance 1e-8; relTol 0.05; }\n\
-               U { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-9; relTol 0.1; }\n}\n\
-           SIMPLE\n{\n    nNonOrthogonalCorrectors 1;\n    consistent yes;\n    residualControl { p 1e-6; U 1e-7; }\n}\n\
-           relaxationFactors\n{\n    equations { U 0.9; }\n    fields { p 1; }\n}\n"
+fn solution(solver: FlowSolver) -> String {
+    let body = match solver {
+        FlowSolver::SteadyLaminar => {
+            "solvers\n{\n    p { solver GAMG; smoother GaussSeidel; tolerance 1e-8; relTol 0.05; }\n\
+                 U { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-9; relTol 0.1; }\n}\n\
+             SIMPLE\n{\n    nNonOrthogonalCorrectors 1;\n    consistent yes;\n    residualControl { p 1e-6; U 1e-7; }\n}\n\
+             relaxationFactors\n{\n    equations { U 0.9; }\n    fields { p 1; }\n}\n"
+        }
+        // PISO (one outer corrector, two pressure corrections): the Courant limit keeps the
+        // step small enough that outer iterations would buy nothing.
+        FlowSolver::TransientLaminar => {
+            "solvers\n{\n    p { solver GAMG; smoother GaussSeidel; tolerance 1e-7; relTol 0.01; }\n\
+                 pFinal { solver GAMG; smoother GaussSeidel; tolerance 1e-7; relTol 0; }\n\
+                 \"(U|UFinal)\" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-8; relTol 0; }\n}\n\
+             PIMPLE\n{\n    nOuterCorrectors 1;\n    nCorrectors 2;\n    nNonOrthogonalCorrectors 1;\n    momentumPredictor yes;\n}\n"
+        }
+    };
+    header("dictionary", "fvSolution", "system") + body
 }
 
 fn field_u() -> String {

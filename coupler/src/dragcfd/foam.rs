@@ -86,6 +86,51 @@ pub fn last_force_row(path: &Path) -> Result<ForceRow, FoamError> {
     parse_force_row(line).ok_or_else(|| FoamError::Output { path: path.into(), msg: format!("cannot read the row '{line}' (expected: time (x y z) (x y z) (x y z))") })
 }
 
+/// Every data row of a forces object's file, in time order (the comment lines skipped).
+pub fn force_rows(path: &Path) -> Result<Vec<ForceRow>, FoamError> {
+    let text = std::fs::read_to_string(path).map_err(|source| FoamError::Io { path: path.into(), source })?;
+    let mut rows = Vec::new();
+    for line in text.lines().filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#')) {
+        let row = parse_force_row(line).ok_or_else(|| FoamError::Output { path: path.into(), msg: format!("cannot read the row '{line}' (expected: time (x y z) (x y z) (x y z))") })?;
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The time average of the rows over (from, to]: each row holds over the step that ends at its
+/// time (what a time step's force is), so a variable step is weighted by the part of it inside
+/// the interval. `None` when no step overlaps the interval. The `iteration` of the result is the steps counted.
+pub fn time_average(rows: &[ForceRow], from: f64, to: f64) -> Option<ForceRow> {
+    let mut sum = ForceRow { iteration: 0.0, total: [0.0; 3], pressure: [0.0; 3], viscous: [0.0; 3] };
+    let mut span = 0.0;
+    let mut previous = f64::NEG_INFINITY;
+    for r in rows {
+        let start = previous.max(from);
+        previous = r.iteration;
+        let end = r.iteration.min(to);
+        if end <= start {
+            continue;
+        }
+        let w = end - start;
+        for k in 0..3 {
+            sum.total[k] += w * r.total[k];
+            sum.pressure[k] += w * r.pressure[k];
+            sum.viscous[k] += w * r.viscous[k];
+        }
+        span += w;
+        sum.iteration += 1.0;
+    }
+    if span <= 0.0 {
+        return None;
+    }
+    for k in 0..3 {
+        sum.total[k] /= span;
+        sum.pressure[k] /= span;
+        sum.viscous[k] /= span;
+    }
+    Some(sum)
+}
+
 pub fn parse_force_row(line: &str) -> Option<ForceRow> {
     let nums: Vec<f64> = line.replace(['(', ')'], " ").split_whitespace().map(|w| w.parse::<f64>()).collect::<Result<_, _>>().ok()?;
     if nums.len() < 10 {
@@ -111,5 +156,26 @@ mod tests {
         assert_eq!(r.total, [1.5, -2e-3, 3.25e-5]);
         assert_eq!(r.viscous[0], 0.5);
         assert!(parse_force_row("# Time (total_x total_y total_z)").is_none());
+    }
+
+    fn at(t: f64, fx: f64) -> ForceRow {
+        ForceRow { iteration: t, total: [fx, 0.0, 0.0], pressure: [fx, 0.0, 0.0], viscous: [0.0, 2.0 * fx, 0.0] }
+    }
+
+    #[test]
+    fn time_average_weights_each_step_by_its_length() {
+        // Steps of 1, 1, 2 and 4 ending at 1, 2, 4, 8 with forces 10, 20, 30, 40.
+        let rows = [at(1.0, 10.0), at(2.0, 20.0), at(4.0, 30.0), at(8.0, 40.0)];
+        let all = time_average(&rows, 0.0, 8.0).unwrap();
+        assert!((all.total[0] - (10.0 + 20.0 + 2.0 * 30.0 + 4.0 * 40.0) / 8.0).abs() < 1e-12, "{all:?}");
+        assert_eq!(all.iteration, 4.0);
+        assert!((all.viscous[1] - 2.0 * all.total[0]).abs() < 1e-12);
+        // From inside a step: only its part after `from` counts.
+        let late = time_average(&rows, 3.0, 8.0).unwrap();
+        assert!((late.total[0] - (30.0 + 4.0 * 40.0) / 5.0).abs() < 1e-12, "{late:?}");
+        // A window that ends inside a step cuts it too; an empty one gives nothing.
+        let mid = time_average(&rows, 1.0, 6.0).unwrap();
+        assert!((mid.total[0] - (20.0 + 2.0 * 30.0 + 2.0 * 40.0) / 5.0).abs() < 1e-12, "{mid:?}");
+        assert!(time_average(&rows, 8.0, 9.0).is_none());
     }
 }

@@ -26,5 +26,5 @@ pub use batch::{BatchOptions, BatchSummary, Plan};
 pub use body::Orientation;
 pub use case::{CaseResult, CaseSpec};
 pub use dataset::Row;
-pub use settings::{CaseSettings, FlowSolver, MeshPlan};
+pub use settings::{CaseSettings, FlowSolver, MeshPlan, TransientSettings};
 pub use shape::ShapeSpec;

@@ -10,13 +10,61 @@
 pub enum FlowSolver {
     /// simpleFoam, steady, laminar: reliable below Re ~270 (a sphere's wake becomes unsteady).
     SteadyLaminar,
+    /// pimpleFoam, laminar, from an impulsive start; the forces are time-averaged over the
+    /// second part of the run ([`TransientSettings`]): for the unsteady wakes above Re ~270,
+    /// where a steady solution is not what the flow does.
+    TransientLaminar,
 }
 
 impl FlowSolver {
+    /// The word in the dataset's `solver` column (part of a case's key).
     pub fn word(self) -> &'static str {
         match self {
             FlowSolver::SteadyLaminar => "steady-laminar",
+            FlowSolver::TransientLaminar => "transient-laminar",
         }
+    }
+
+    /// The OpenFOAM application that solves it.
+    pub fn application(self) -> &'static str {
+        match self {
+            FlowSolver::SteadyLaminar => "simpleFoam",
+            FlowSolver::TransientLaminar => "pimpleFoam",
+        }
+    }
+}
+
+impl std::str::FromStr for FlowSolver {
+    type Err = SettingsError;
+    fn from_str(word: &str) -> Result<Self, Self::Err> {
+        match word {
+            "steady" | "steady-laminar" => Ok(FlowSolver::SteadyLaminar),
+            "transient" | "transient-laminar" => Ok(FlowSolver::TransientLaminar),
+            _ => Err(SettingsError::Bad { what: "the solver", expected: "steady or transient", value: word.into() }),
+        }
+    }
+}
+
+/// The time-averaged (transient) run. Times are in body extents over the inflow speed, so a
+/// larger body, whose wake sheds more slowly, runs as many shedding periods as a sphere.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransientSettings {
+    /// Simulated time (a sphere's wake at Re 300 sheds every ~7.3 d/U: St 0.137, Johnson &
+    /// Patel 1999).
+    pub span: f64,
+    /// The forces are averaged from this fraction of the span on (what comes before is the
+    /// impulsive start and the wake's growth).
+    pub average_from: f64,
+    /// Largest Courant number (the time step adapts to it).
+    pub max_courant: f64,
+    /// The run counts as settled when the averages over the two halves of the averaging window
+    /// differ by less than this fraction of the mean Cd.
+    pub tolerance: f64,
+}
+
+impl Default for TransientSettings {
+    fn default() -> Self {
+        TransientSettings { span: 120.0, average_from: 0.5, max_courant: 0.8, tolerance: 0.01 }
     }
 }
 
@@ -46,6 +94,8 @@ pub struct CaseSettings {
     /// Iteration limit (a case that reaches it is flagged not converged in the dataset).
     pub max_iterations: u32,
     pub solver: FlowSolver,
+    /// Used by [`FlowSolver::TransientLaminar`] only.
+    pub transient: TransientSettings,
 }
 
 impl Default for CaseSettings {
@@ -60,6 +110,7 @@ impl Default for CaseSettings {
             cd_window: 20,
             max_iterations: 3000,
             solver: FlowSolver::SteadyLaminar,
+            transient: TransientSettings::default(),
         }
     }
 }
@@ -88,6 +139,19 @@ impl CaseSettings {
         }
         if self.max_iterations < self.cd_window + 20 {
             return bad("the iteration limit", "larger than the Cd window + 20", self.max_iterations.to_string());
+        }
+        let t = &self.transient;
+        if !(t.span.is_finite() && t.span > 0.0) {
+            return bad("the transient span", "a number of body extents / U > 0", t.span.to_string());
+        }
+        if !(t.average_from >= 0.0 && t.average_from < 1.0) {
+            return bad("the start of the transient average", "a fraction of the span in [0, 1)", t.average_from.to_string());
+        }
+        if !(t.max_courant.is_finite() && t.max_courant > 0.0) {
+            return bad("the largest Courant number", "a number > 0", t.max_courant.to_string());
+        }
+        if !(t.tolerance.is_finite() && t.tolerance > 0.0) {
+            return bad("the transient tolerance", "a number > 0", t.tolerance.to_string());
         }
         Ok(())
     }
