@@ -88,6 +88,23 @@ fn clump_law(word: &str, params: &[(&str, &str)]) -> Result<ClumpDrag, Calibrate
     by_name(word, ModelType::A, &p, Path::new(".")).map_err(|e| CalibrateError::Law(e.to_string()))
 }
 
+/// Smallest and largest of some numbers.
+fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
+}
+
+/// The OpenFOAM applications the rows were solved with, for the provenance (e.g.
+/// "simpleFoam + pimpleFoam time-averaged").
+fn applications(rows: &[crate::dragcfd::Row]) -> String {
+    let steady = rows.iter().any(|r| r.solver == crate::dragcfd::FlowSolver::SteadyLaminar.word());
+    let transient = rows.iter().any(|r| r.solver == crate::dragcfd::FlowSolver::TransientLaminar.word());
+    match (steady, transient) {
+        (true, true) => "simpleFoam + pimpleFoam time-averaged".into(),
+        (false, true) => "pimpleFoam time-averaged".into(),
+        _ => "simpleFoam".into(),
+    }
+}
+
 fn write(path: &Path, text: &str) -> Result<(), CalibrateError> {
     std::fs::write(path, text).map_err(|source| CalibrateError::Write { path: path.into(), source })
 }
@@ -124,19 +141,21 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
         let r = fit(&samples, &o)?;
         let file = opt.out_dir.join(format!("multisphere-{}.toml", reduction.word()));
         let provenance = format!(
-            "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd{} of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 simpleFoam, {}){}; RMS relative error {:.2} %. Command: {}",
+            "tandem calibrate ({} W, {} free coefficients): PSO (argmin ParticleSwarm, seed {}) + Nelder-Mead fit of the clump Cd{} of MultiSphereDrag with sphere_curve = {} to {} fixed-particle CFD cases (OpenFOAM v1912 {}, {}){}; RMS relative error {:.2} %. Command: {}",
             reduction.word(),
             reduction.n_free(),
             o.seed,
             if o.sphere_weight == 0.0 { String::new() } else { format!(" and each sphere's drag (sphere weight {})", o.sphere_weight) },
             curve.word(),
             samples.len(),
+            applications(&rows),
             opt.dataset.display(),
             if bias.is_empty() { "" } else { ", the mesh error of the dataset's lone sphere divided out" },
             100.0 * r.rms,
             opt.command
         );
-        let set = reduction.coefficients(&r.params, &provenance, &file.display().to_string());
+        let mut set = reduction.coefficients(&r.params, &provenance, &file.display().to_string());
+        set.re_range = Some(range(samples.iter().map(|s| s.re)));
         write(&file, &coefficient_file(&set, &provenance))?;
         log(&format!("{}: RMS {:.2} % after {} evaluations in {:.1} s ({:.0} evaluations/s)", reduction.word(), 100.0 * r.rms, r.evaluations, r.seconds, r.evaluations as f64 / r.seconds.max(1e-9)));
         fitted.push(Fitted { reduction, result: r, set, file });

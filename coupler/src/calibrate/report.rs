@@ -22,6 +22,10 @@ pub fn coefficient_file(set: &ShadingCoefficients, provenance: &str) -> String {
     for l in COEFFICIENT_LETTERS {
         let _ = writeln!(t, "{l} = {:?}", set.get(l));
     }
+    if let Some((lo, hi)) = set.re_range {
+        let _ = writeln!(t, "# the clump Reynolds numbers (on d_v) of the data fitted: W extrapolates beyond");
+        let _ = writeln!(t, "re_range = [{lo:?}, {hi:?}]");
+    }
     if let Some(n) = &set.neighbour {
         let _ = writeln!(t, "# neighbour factor (form `neighbour`, coupler/src/clumps/drag/neighbour_factor.rs)");
         for (k, v) in NeighbourCoefficients::KEYS.iter().zip(n.values()) {

@@ -55,10 +55,11 @@ fn a_known_shading_factor_is_recovered_by_the_swarm() {
 
 #[test]
 fn the_written_file_is_read_back_as_a_case_reads_it() {
-    let set = truth();
+    let set = ShadingCoefficients { re_range: Some((0.1, 300.0)), ..truth() };
     let text = coefficient_file(&set, "test \"quoted\" provenance");
     let back = ShadingCoefficients::from_toml(&text, Path::new("mem.toml")).unwrap();
     assert_eq!(back.values, set.values);
+    assert_eq!(back.re_range, Some((0.1, 300.0)));
     assert_eq!(back.provenance, "test \"quoted\" provenance");
     let samples = synthetic(&set);
     let e = relative_errors(&law(back, SphereCurve::Clift), &samples);

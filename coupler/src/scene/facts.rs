@@ -80,6 +80,9 @@ pub struct Scene {
     /// sphere curve at the clumps' d_v, an estimate).
     pub drag_word: Option<String>,
     pub drag: Option<Box<dyn DragLaw>>,
+    /// Where the drag law holds: its paper's range (validity.rs) or, for a calibrated law, the
+    /// Re range its coefficient file was fitted on; None when neither is known.
+    pub drag_validity: Option<super::validity::Validity>,
     pub spheres: Vec<SphereFact>,
     pub clumps: Vec<ClumpFact>,
     /// Smallest and largest cell (cube root of the volume), m; domain extent, m.
@@ -166,15 +169,21 @@ pub fn gather(case: &Case, mesh: &PolyMesh, p: &Particles, fluid: Option<&FluidS
         9.81
     });
     let mut effects = Effects::default();
-    let (mut drag_word, mut drag) = (None, None);
+    let (mut drag_word, mut drag, mut drag_validity) = (None, None, None);
     for f in &spec.forces {
         match models::resolve(f) {
             Ok(ForceModel::Drag { word, law, params }) => {
                 drag = models::build_drag(&law, spec.coupling.model_type, &params).ok();
+                drag_validity = super::validity::of(&word);
                 drag_word = Some(word);
             }
-            Ok(ForceModel::ClumpDrag { word, .. }) => {
+            Ok(ForceModel::ClumpDrag { word, params }) => {
                 drag = Some(Box::new(crate::drag::Clift { model: models::drag_model_type(spec.coupling.model_type) }));
+                let fitted = models::build_clump_drag(word, spec.coupling.model_type, &params, &case.dir).ok().and_then(|l| l.fitted_range());
+                drag_validity = match fitted {
+                    Some((re, source)) => Some(super::validity::fitted(re, source)),
+                    None => super::validity::of(word),
+                };
                 drag_word = Some(word.to_string());
             }
             Ok(ForceModel::Archimedes) => effects.archimedes = true,
@@ -329,6 +338,7 @@ pub fn gather(case: &Case, mesh: &PolyMesh, p: &Particles, fluid: Option<&FluidS
         self_induced: spec.coupling.self_induced != crate::case::SelfInduced::Off,
         effects,
         drag_word,
+        drag_validity,
         drag,
         spheres: sphere_facts,
         clumps: clump_facts,

@@ -7,7 +7,6 @@ use super::numbers as num;
 use super::report::{Finding, Kind, SceneReport};
 use super::settling_map::{self, Faller};
 use super::stability::{self, Pair, Scheme};
-use super::validity;
 use crate::case::ModelType;
 use crate::drag::DragInput;
 use crate::drag::motion::balance_speed;
@@ -174,8 +173,8 @@ pub fn drag_range(sc: &Scene, d: &[Derived]) -> Vec<Finding> {
     let (re_lo, re_hi) = range(d.iter().map(|x| x.re_high));
     let (eps_lo, eps_hi) = range(d.iter().map(|x| x.fact.eps));
     let mut out = vec![];
-    let Some(v) = validity::of(word) else {
-        out.push(Finding::new("drag law range", Kind::Note, format!("Re_p up to {} (steady slip), eps {}..{}", fmt(re_hi), fmt(eps_lo), fmt(eps_hi)), format!("{word}: no published range known to tandem")));
+    let Some(v) = &sc.drag_validity else {
+        out.push(Finding::new("drag law range", Kind::Note, format!("Re_p up to {} (steady slip), eps {}..{}", fmt(re_hi), fmt(eps_lo), fmt(eps_hi)), if word == "MultiSphereDrag" { format!("{word}: no fitted range known (its coefficient file has no re_range; tandem calibrate writes one; the built-in sets were not fitted)") } else { format!("{word}: no published range known to tandem") }));
         return out;
     };
     let re_number = format!("Re_p {}..{} at the steady slip (terminal, or fluid speed / eps)", fmt(re_lo), fmt(re_hi));

@@ -33,6 +33,7 @@ fn water() -> Scene {
         self_induced: false,
         effects: Effects { archimedes: true, virtual_mass: Some(0.5), ..Effects::default() },
         drag_word: Some("SchillerNaumannDrag".into()),
+        drag_validity: crate::scene::validity::of("SchillerNaumannDrag"),
         drag: Some(Box::new(SchillerNaumann { model: crate::drag::ModelType::B, cap: false, floor: false })),
         spheres: vec![sphere(1e-3, 2500.0, 5.0)],
         clumps: vec![],
@@ -217,6 +218,24 @@ fn a_clump_drag_law_range_is_judged_at_its_volume_equivalent_reynolds_number() {
     // a 5 m/s flow: Re = 2e-3 * 5 / 1e-6 = 1e4, beyond Schiller-Naumann's 1000
     let jet = Scene { fluid_speed: 5.0, ..clump_scene(clump(3e-3, 1e-2)) };
     assert_eq!(kind_of(&report(&jet), "clump drag law range"), Some(Kind::Warn));
+}
+
+#[test]
+fn a_calibrated_clump_law_is_judged_against_the_reynolds_numbers_it_was_fitted_on() {
+    let fitted = |hi: f64| crate::scene::validity::fitted((0.1, hi), "the fit of w.toml (its re_range)".into());
+    // terminal Re ~500 of the glass clump in still water (test above): beyond a fit to 300 ...
+    let narrow = Scene { drag_word: Some("MultiSphereDrag".into()), drag_validity: Some(fitted(300.0)), ..clump_scene(clump(3e-3, 1e-2)) };
+    let r = report(&narrow);
+    assert_eq!(kind_of(&r, "clump drag law range"), Some(Kind::Warn));
+    let f = r.findings.iter().find(|f| f.topic == "clump drag law range").unwrap();
+    assert!(f.says.contains("0.1..300") && f.says.contains("the fit of w.toml"), "{f:?}");
+    // ... within a fit to 1000
+    let wide = Scene { drag_validity: Some(fitted(1000.0)), ..narrow };
+    assert_eq!(kind_of(&report(&wide), "clump drag law range"), Some(Kind::Fine));
+    // no range known: a note, not a verdict
+    let unknown = Scene { drag_validity: None, ..wide };
+    let r = report(&unknown);
+    assert_eq!(kind_of(&r, "clump drag law range"), Some(Kind::Note));
 }
 
 #[test]

@@ -4,20 +4,26 @@
 //! (approximately where a paper gives a figure rather than a number), by case-file word.
 
 /// The range a law is meant for.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Validity {
     pub re: (f64, f64),
     /// Fluid fraction eps (lower, upper); single-particle laws know no hindrance: dilute only.
     pub eps: (f64, f64),
-    pub source: &'static str,
+    pub source: String,
 }
 
 /// Dilute: a single-particle law in a suspension misses the hindrance of its neighbours; below
 /// eps ~ 0.9 (solid fraction 10 %) it is off by more than ~30 % (Richardson-Zaki eps^-3.7).
-const DILUTE: (f64, f64) = (0.9, 1.0);
+pub const DILUTE: (f64, f64) = (0.9, 1.0);
+
+/// A law fitted by `tandem calibrate` on fixed single particles: the Re range its coefficient
+/// file states, dilute like every single-particle law.
+pub fn fitted(re: (f64, f64), source: String) -> Validity {
+    Validity { re, eps: DILUTE, source }
+}
 
 pub fn of(word: &str) -> Option<Validity> {
-    let v = |re: (f64, f64), eps: (f64, f64), source: &'static str| Some(Validity { re, eps, source });
+    let v = |re: (f64, f64), eps: (f64, f64), source: &str| Some(Validity { re, eps, source: source.to_string() });
     match word {
         "SchillerNaumannDrag" => v((0.0, 1000.0), DILUTE, "Schiller & Naumann (1933): Re < ~1000 (Newton regime beyond)"),
         "MorrisonDrag" => v((0.0, 1e6), DILUTE, "Morrison (2013): Re < 1e6"),

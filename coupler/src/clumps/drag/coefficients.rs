@@ -14,6 +14,8 @@
 //! kappa_n = 2.0
 //! re_n = 7.0
 //! gamma_n = 1.4
+//! # optional: the Reynolds numbers (on the clump's d_v) of the data the set was fitted on
+//! re_range = [0.1, 300.0]
 //! ```
 //!
 //! With the four `*_n` keys W is the seed's W times the neighbour factor L
@@ -52,6 +54,10 @@ pub struct ShadingCoefficients {
     pub neighbour: Option<NeighbourCoefficients>,
     /// Where the numbers come from (the file's `provenance`, or the built-in set's label).
     pub provenance: String,
+    /// The Reynolds numbers (on the clump's volume-equivalent diameter) of the data the set was
+    /// fitted on (`re_range`, written by `tandem calibrate`); beyond them W extrapolates. None
+    /// when the file does not say (and for the built-in sets, which were not fitted).
+    pub re_range: Option<(f64, f64)>,
     /// `unity`, `placeholder`, or the file's path.
     pub source: String,
 }
@@ -90,6 +96,7 @@ impl ShadingCoefficients {
             values,
             neighbour: None,
             provenance: provenance.into(),
+            re_range: None,
             source: source.into(),
         };
         set.check(&path)?;
@@ -147,7 +154,16 @@ impl ShadingCoefficients {
         let mut seen = [false; 24];
         let mut provenance = None;
         let mut neighbour = [None; 4];
+        let mut re_range = None;
         for (key, value) in &table {
+            if key == "re_range" {
+                let pair = value.as_array().map(|a| a.iter().map(|v| v.as_float().or_else(|| v.as_integer().map(|n| n as f64))).collect::<Option<Vec<f64>>>());
+                match pair {
+                    Some(Some(v)) if v.len() == 2 && v[0].is_finite() && v[1].is_finite() && v[0] >= 0.0 && v[0] <= v[1] => re_range = Some((v[0], v[1])),
+                    _ => return Err(file_err(format!("'re_range' must be two numbers [low, high] with 0 <= low <= high (the Reynolds numbers the set was fitted on), got {value}"))),
+                }
+                continue;
+            }
             if key == "provenance" {
                 match value.as_str() {
                     Some(t) if !t.trim().is_empty() => provenance = Some(t.to_string()),
@@ -173,7 +189,7 @@ impl ShadingCoefficients {
             let Some((l, i)) = letter else {
                 return Err(file_err(format!(
                     "unknown key '{key}'; expected 'provenance', the coefficients A..Y without W \
-                     and optionally the neighbour factor's k_n, kappa_n, re_n, gamma_n"
+                     and optionally the neighbour factor's k_n, kappa_n, re_n, gamma_n and 're_range'"
                 )));
             };
             values[i] = match value {
@@ -214,6 +230,7 @@ impl ShadingCoefficients {
             values,
             neighbour,
             provenance,
+            re_range,
             source: path.display().to_string(),
         };
         set.check(path)?;

@@ -142,6 +142,11 @@ pub trait PerSphereLaw: Send + Sync + std::fmt::Debug {
     fn clamped_weights(&self) -> u64 {
         0
     }
+    /// The clump Reynolds numbers (on d_v) of the data the law's coefficients were fitted on,
+    /// and where that range is stated; None when the law does not know one.
+    fn fitted_range(&self) -> Option<((f64, f64), String)> {
+        None
+    }
 }
 
 /// A clump law as built from the case file.
@@ -168,6 +173,14 @@ impl ClumpDrag {
         match self {
             ClumpDrag::PerClump(l) => l.summary(),
             ClumpDrag::PerSphere(l) => l.summary(),
+        }
+    }
+    /// See [`PerSphereLaw::fitted_range`] (the per-clump laws are published laws: their ranges
+    /// are in scene/validity.rs).
+    pub fn fitted_range(&self) -> Option<((f64, f64), String)> {
+        match self {
+            ClumpDrag::PerClump(_) => None,
+            ClumpDrag::PerSphere(l) => l.fitted_range(),
         }
     }
 }

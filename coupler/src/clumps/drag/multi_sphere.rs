@@ -144,4 +144,8 @@ impl PerSphereLaw for MultiSphere {
     fn clamped_weights(&self) -> u64 {
         self.clamped.load(Ordering::Relaxed)
     }
+    fn fitted_range(&self) -> Option<((f64, f64), String)> {
+        let set = self.w.coefficients();
+        set.re_range.map(|r| (r, format!("the fit of {} (its re_range)", set.source)))
+    }
 }

@@ -399,6 +399,9 @@ fn coefficient_files_are_checked_with_file_and_letter_named() {
             "non-empty",
         ),
         ("syntax.toml", "A = ", "A = = 1", "syntax.toml", "A"),
+        ("range_reversed.toml", "A = ", "A = 1.0\nre_range = [300.0, 0.1]", "re_range", "low <= high"),
+        ("range_one.toml", "A = ", "A = 1.0\nre_range = [300.0]", "re_range", "two numbers"),
+        ("range_text.toml", "A = ", "A = 1.0\nre_range = \"0.1-300\"", "re_range", "two numbers"),
     ];
     for (name, line, with, letter, what) in cases {
         let path = edited_set(&dir, name, line, with);
@@ -425,7 +428,15 @@ fn coefficient_files_are_checked_with_file_and_letter_named() {
         &params(&[("coefficients", &abs)]),
         Path::new("/x"),
     );
-    assert!(l.unwrap().summary().contains(&abs));
+    let l = l.unwrap();
+    assert!(l.summary().contains(&abs));
+    // No re_range in the file: the law knows no fitted range; with one, it says it and where.
+    assert_eq!(l.fitted_range(), None);
+    edited_set(&dir, "ranged.toml", "A = ", "A = 1\nre_range = [0.1, 300]");
+    let l = by_name("MultiSphereDrag", ModelType::B, &params(&[("coefficients", "ranged.toml")]), &dir).unwrap();
+    let (range, source) = l.fitted_range().unwrap();
+    assert_eq!(range, (0.1, 300.0));
+    assert!(source.contains("ranged.toml"), "{source}");
     // A relative path is taken from base_dir, and a missing file names the path it tried.
     let e = build_with("w_test.toml").unwrap_err();
     assert!(matches!(e, ClumpDragError::CoefficientRead { .. }), "{e:?}");
