@@ -2,7 +2,7 @@
 //! CI-sized check of `tandem drag-cfd` on the real OpenFOAM (blockMesh, snappyHexMesh,
 //! simpleFoam, forces function objects): one coarse sphere at Re 100, end to end, against the
 //! standard drag curve; then the same command again, which must find the case done; then the
-//! same case transient (pimpleFoam, time-averaged), which must give the steady Cd.
+//! same case transient (pimpleFoam, time-averaged), which must follow the curve too.
 
 use std::collections::HashMap;
 
@@ -56,11 +56,14 @@ fn coarse_sphere_at_re_100_follows_the_standard_curve_and_resumes() {
     assert!(log2.contains("1 already in"), "{log2}");
     assert_eq!(std::fs::read_to_string(&dataset).unwrap(), text);
 
-    // Transient (pimpleFoam, the forces time-averaged over the second half): at Re 100 the
-    // wake is steady, so the average must be the steady solution of the same mesh, up to what
-    // is left of the impulsive start and PISO's time-step-dependent face fluxes (measured
-    // -0.08 %); 1 % is the transient runs' own settling tolerance. A new row: the solver is
-    // part of the case's key.
+    // Transient (pimpleFoam, the forces time-averaged over the second half; LUST convection,
+    // less dissipative than the steady runs' bounded linearUpwind): at Re 100 the wake is
+    // steady, so the average is a steady solution of the transient scheme. Measured at d/8:
+    // +2.5 % over Clift, -2.7 % against the steady scheme on the same mesh (its own error
+    // +5.3 %). 5 % over Clift leaves room for the scheme's discretisation error and catches an
+    // average that took in the impulsive start (its first steps are several times the final
+    // drag) or lost a part of the force; within 4 % of the steady run says both integrate the
+    // same mesh and patches. A new row: the solver is part of the case's key.
     let transient = ["drag-cfd", "--shape", "sphere", "--re", "100", "--cells-per-d", "8", "--jobs", "1", "--dataset", ds, "--solver", "transient", "--span", "40"];
     let out = tandem(&transient);
     let log3 = format!("{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
@@ -71,7 +74,8 @@ fn coarse_sphere_at_re_100_follows_the_standard_curve_and_resumes() {
     assert_eq!(r.len(), 2, "{text}");
     assert_eq!((r[1]["solver"].as_str(), r[1]["converged"].as_str()), ("transient-laminar", "true"), "{text}");
     let cd_t: f64 = r[1]["cd"].parse().unwrap();
-    assert!((cd_t / cd - 1.0).abs() < 0.01, "transient Cd {cd_t} vs steady {cd}");
+    assert!((cd_t / reference - 1.0).abs() < 0.05, "transient Cd {cd_t} vs Clift {reference}");
+    assert!((cd_t / cd - 1.0).abs() < 0.04, "transient Cd {cd_t} vs steady {cd}");
     // Time steps, not iterations: 40 d/U at a Courant-limited step of ~0.1 d/U.
     let steps: f64 = r[1]["iterations"].parse().unwrap();
     assert!(steps > 300.0, "{steps} time steps");

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! The OpenFOAM dictionaries of a fixed-particle drag case (v1912): blockMesh background cube,
 //! snappyHexMesh around the spheres' STL, simpleFoam (steady, laminar, SIMPLEC, linearUpwind)
-//! or pimpleFoam (transient, laminar, PISO, backward in time, Courant-limited step), one
+//! or pimpleFoam (transient, laminar, PISO, backward in time, LUST, Courant-limited step), one
 //! `forces` object per sphere, a `forceCoeffs` object over all spheres and, when steady, a
 //! `runTimeControl` that ends the run when Cd has settled.
 //!
@@ -158,15 +158,18 @@ pub fn transient_end(body: &PlacedBody, s: &CaseSettings) -> f64 {
 }
 
 fn schemes(solver: FlowSolver) -> String {
-    // Steady: bounded convection (continuity errors of the unconverged iterations); transient:
-    // second-order backward differences, the wake's period resolved by the Courant limit.
-    let (ddt, div) = match solver {
-        FlowSolver::SteadyLaminar => ("steadyState", "bounded Gauss linearUpwind grad(U)"),
-        FlowSolver::TransientLaminar => ("backward", "Gauss linearUpwind grad(U)"),
+    // Steady: bounded linearUpwind with a limited gradient (robust while unconverged);
+    // transient: second-order backward differences and LUST (3/4 linear, 1/4 linearUpwind)
+    // with the plain gradient, far less dissipative: at d/16 the sphere's time-averaged Cd is
+    // +4 % (Re 300) and +18 % (Re 1000) above Clift with it, +10 % and +26 % with the steady
+    // scheme (docs/results/dragcfd.md).
+    let (ddt, div, grad_u) = match solver {
+        FlowSolver::SteadyLaminar => ("steadyState", "bounded Gauss linearUpwind grad(U)", "cellLimited Gauss linear 1"),
+        FlowSolver::TransientLaminar => ("backward", "Gauss LUST grad(U)", "Gauss linear"),
     };
     header("dictionary", "fvSchemes", "system")
         + &format!("ddtSchemes {{ default {ddt}; }}\n")
-        + "gradSchemes { default Gauss linear; grad(U) cellLimited Gauss linear 1; }\n"
+        + &format!("gradSchemes {{ default Gauss linear; grad(U) {grad_u}; }}\n")
         + &format!("divSchemes\n{{\n    default none;\n    div(phi,U) {div};\n    div((nuEff*dev2(T(grad(U))))) Gauss linear;\n}}\n")
         + "\
            laplacianSchemes { default Gauss linear limited corrected 0.5; }\n\
