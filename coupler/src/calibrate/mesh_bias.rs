@@ -10,6 +10,26 @@
 
 use super::sample::Sample;
 use crate::clumps::drag::SphereCurve;
+use crate::dragcfd::Row;
+
+/// The lone sphere measures one mesh and one solver's error: refuses rows that mix surface
+/// cells per diameter, layers or solvers (a transient Re 300 row beside a steady one would be
+/// corrected by whichever lone sphere came first). Says which mixes, with their counts.
+pub fn one_numerics(rows: &[Row]) -> Result<(), String> {
+    let mut kinds: Vec<((u32, u32, &str), usize)> = Vec::new();
+    for r in rows {
+        let k = (r.cells_per_d, r.layers, r.solver.as_str());
+        match kinds.iter_mut().find(|(x, _)| *x == k) {
+            Some((_, n)) => *n += 1,
+            None => kinds.push((k, 1)),
+        }
+    }
+    if kinds.len() <= 1 {
+        return Ok(());
+    }
+    let list: Vec<String> = kinds.iter().map(|((c, l, s), n)| format!("d/{c} with {l} layers, {s}: {n} row{}", if *n == 1 { "" } else { "s" })).collect();
+    Err(format!("--mesh-bias divides out the error of one mesh and solver measured on the lone sphere, but the rows mix {}; fit them apart (separate datasets, or --re-min/--re-max) or leave out --mesh-bias", list.join("; ")))
+}
 
 /// (Re, b) of the lone-sphere samples, by Re; empty when the dataset has none.
 pub fn sphere_bias(samples: &[Sample], curve: SphereCurve) -> Vec<(f64, f64)> {
@@ -61,6 +81,18 @@ pub fn correct(samples: &mut [Sample], table: &[(f64, f64)]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rows_of_several_meshes_or_solvers_are_refused_with_their_counts() {
+        use crate::dragcfd::dataset::tests::row;
+        let steady = vec![row("sphere", 300.0), row("chain2", 300.0)];
+        assert_eq!(one_numerics(&steady), Ok(()));
+        let mut mixed = steady.clone();
+        mixed.push(crate::dragcfd::Row { solver: "transient-laminar".into(), ..row("sphere", 300.0) });
+        mixed.push(crate::dragcfd::Row { cells_per_d: 32, ..row("sphere", 300.0) });
+        let e = one_numerics(&mixed).unwrap_err();
+        assert!(e.contains("d/16 with 3 layers, steady-laminar: 2 rows") && e.contains("transient-laminar: 1 row;") && e.contains("d/32"), "{e}");
+    }
 
     #[test]
     fn bias_is_interpolated_in_log_re_and_held_beyond_the_ends() {

@@ -123,6 +123,9 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
     }
     std::fs::create_dir_all(&opt.out_dir).map_err(|source| CalibrateError::Write { path: opt.out_dir.clone(), source })?;
     let curve = opt.fit.curve;
+    if opt.mesh_bias {
+        mesh_bias::one_numerics(&rows).map_err(|msg| CalibrateError::Input(format!("{}: {msg}", opt.dataset.display())))?;
+    }
     let bias = if opt.mesh_bias { mesh_bias::sphere_bias(&samples, curve) } else { vec![] };
     if opt.mesh_bias && bias.is_empty() {
         return Err(CalibrateError::Input(format!("{}: --mesh-bias needs lone-sphere rows (shape sphere) to measure the mesh's error on", opt.dataset.display())));

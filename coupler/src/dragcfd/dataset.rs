@@ -120,7 +120,7 @@ pub fn append(path: &Path, row: &Row) -> Result<(), DatasetError> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     pub(crate) fn row(shape: &str, re: f64) -> Row {
