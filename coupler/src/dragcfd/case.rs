@@ -135,15 +135,10 @@ pub fn read_result(spec: &CaseSpec, body: &PlacedBody, dir: &Path) -> Result<Cas
             Some((spec.settings.transient.average_from * end, end))
         }
     };
-    let average = |path: &Path, from: f64, to: f64| -> Result<foam::ForceRow, CaseError> {
-        foam::time_average(&foam::force_rows(path)?, from, to)
+    // Transient: the rows' time average over (from, to] (steady runs take the last row).
+    let average = |path: &Path, rows: &[foam::ForceRow], from: f64, to: f64| -> Result<foam::ForceRow, CaseError> {
+        foam::time_average(rows, from, to)
             .ok_or_else(|| CaseError::Foam(FoamError::Output { path: path.into(), msg: format!("no time step between t = {from} and {to}: did the run end early?") }))
-    };
-    let reduce = |path: &Path| -> Result<foam::ForceRow, CaseError> {
-        match window {
-            None => Ok(foam::last_force_row(path)?),
-            Some((from, to)) => average(path, from, to),
-        }
     };
     let mut force = Vector3::zeros();
     let mut moment = Vector3::zeros();
@@ -154,21 +149,26 @@ pub fn read_result(spec: &CaseSpec, body: &PlacedBody, dir: &Path) -> Result<Cas
     for (i, r) in body.radii.iter().enumerate() {
         let object = format!("{FORCES_PREFIX}{}", sphere_patch(i));
         let force_file = foam::post_file(dir, &object, "force.dat");
-        let f = reduce(&force_file)?;
-        let m = reduce(&foam::post_file(dir, &object, "moment.dat"))?;
+        let moment_file = foam::post_file(dir, &object, "moment.dat");
+        let (f, m) = match window {
+            None => {
+                let f = foam::last_force_row(&force_file)?;
+                iterations = iterations.max(f.iteration);
+                (f, foam::last_force_row(&moment_file)?)
+            }
+            Some((from, to)) => {
+                let rows = foam::force_rows(&force_file)?;
+                iterations = iterations.max(rows.len() as f64);
+                let mid = 0.5 * (from + to);
+                halves[0] += average(&force_file, &rows, from, mid)?.total[0];
+                halves[1] += average(&force_file, &rows, mid, to)?.total[0];
+                (average(&force_file, &rows, from, to)?, average(&moment_file, &foam::force_rows(&moment_file)?, from, to)?)
+            }
+        };
         force += Vector3::from(f.total);
         moment += Vector3::from(m.total);
         viscous += f.viscous[0];
         sphere_cd.push(f.total[0] / (q * PI * r * r));
-        match window {
-            None => iterations = iterations.max(f.iteration),
-            Some((from, to)) => {
-                iterations = iterations.max(foam::force_rows(&force_file)?.len() as f64);
-                let mid = 0.5 * (from + to);
-                halves[0] += average(&force_file, from, mid)?.total[0];
-                halves[1] += average(&force_file, mid, to)?.total[0];
-            }
-        }
     }
     let back = body.rotation.inverse();
     let lift = back * (Vector3::new(0.0, force.y, force.z) / (q * area));
