@@ -170,22 +170,22 @@ impl Peer {
                 what: format!("expected {kind:?}, got message kind {} (value {})", m.kind, m.value),
             }),
             Err(LinkError::PeerClosed) => Err(self.died()),
-            Err(LinkError::TimedOut(waited)) => {
-                self.kill();
-                Err(PeerError::Hung {
-                    label: self.label.clone(),
-                    waited,
-                    why: if waited == self.hang.limit() {
-                        self.hang.explain()
-                    } else {
-                        "\n  (the limit for start-up and final output, coupling.startup_timeout_s)".into()
-                    },
-                    log: self.log.clone(),
-                    tail: log_tail(&self.log, TAIL_LINES),
-                })
-            }
+            Err(LinkError::TimedOut(waited)) => Err(self.hung(waited, waited != self.hang.limit())),
             Err(LinkError::Interrupted) => Err(PeerError::Interrupted),
             Err(e) => Err(PeerError::Protocol { label: self.label.clone(), what: e.to_string() }),
+        }
+    }
+
+    /// Kills the peer, silent for `waited`, and says so: against the step-based hang limit, or
+    /// (`fixed_limit`) against the one for start-up and final output.
+    pub(super) fn hung(&mut self, waited: Duration, fixed_limit: bool) -> PeerError {
+        self.kill();
+        PeerError::Hung {
+            label: self.label.clone(),
+            waited,
+            why: if fixed_limit { "\n  (the limit for start-up and final output, coupling.startup_timeout_s)".into() } else { self.hang.explain() },
+            log: self.log.clone(),
+            tail: log_tail(&self.log, TAIL_LINES),
         }
     }
 

@@ -181,11 +181,15 @@ impl Ranks {
             let left = deadline.saturating_duration_since(Instant::now());
             let ready = wait_readable(&self.peers, &pending, left.min(Duration::from_millis(50)));
             if ready.is_empty() {
-                if left.is_zero() || interrupt.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
-                    // The rank that is late takes the hang report (its wait then ends at once).
+                if interrupt.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+                    return Err(self.fail(PeerError::Interrupted));
+                }
+                if left.is_zero() {
+                    // The first rank still silent takes the hang report, with the whole wait
+                    // (it was reported as a 1 ms wait against the start-up limit before).
                     let r = pending[0];
-                    let got = self.peers[r].expect_within(kind, Duration::from_millis(1), interrupt);
-                    return Err(self.fail(got.err().unwrap_or(PeerError::Interrupted)));
+                    let e = self.peers[r].hung(limit, timeout.is_some());
+                    return Err(self.fail(e));
                 }
                 continue;
             }
