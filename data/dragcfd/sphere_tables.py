@@ -4,7 +4,9 @@
 Reference: the standard drag curve of Clift, Grace & Weber (1978) as implemented by the Python
 package `fluids` (fluids.drag.Clift, pip install fluids; independent of tandem's own Clift), and the
 exact Stokes drag of two touching spheres (Stimson & Jeffery 1926 along the line of centres,
-Goldman, Cox & Brenner 1966 across it): per sphere 0.645 and 0.716 of a lone sphere's.
+Goldman, Cox & Brenner 1966 across it): per sphere 0.645 and 0.716 of a lone sphere's; for the
+time-averaged (transient) runs at Re 300 also Johnson & Patel (1999, J. Fluid Mech. 378): Cd 0.656,
+lift 0.069, periodic shedding at St 0.137.
 
 Run: python3 data/dragcfd/sphere_tables.py  (from the repository root)
 """
@@ -56,6 +58,36 @@ def stokes_table():
               f"| {100 * (mean / exact.get(o, float('nan')) - 1):+.1f} % |")
 
 
+# Johnson & Patel (1999), sphere at Re 300: time-averaged Cd and lift coefficient.
+JOHNSON_PATEL = {300.0: (0.656, 0.069)}
+
+
+def transient_table(name, title):
+    data = rows(name)
+    if not data:
+        print(f"\n({name}: not computed yet)")
+        return
+    steady = rows("sphere-validation.csv") + [r for r in rows("dataset.csv") if r["shape"] == "sphere"]
+    print(f"\n### {title}\n")
+    print("| Re | cells per d | cells | time steps | Cd time average | halves settled | lift | Cd Clift (fluids) | error | Johnson & Patel Cd, lift | error | steady Cd, lift (same mesh) | solve s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in sorted(data, key=lambda r: (float(r["re"]), int(r["cells_per_d"]))):
+        re, cd = float(r["re"]), float(r["cd"])
+        lift = sum(float(r[k]) ** 2 for k in ("lift_x", "lift_y", "lift_z")) ** 0.5
+        ref = Clift(re)
+        jp = JOHNSON_PATEL.get(re)
+        jp_text = f"{jp[0]}, {jp[1]} | {100 * (cd / jp[0] - 1):+.2f} %" if jp else "- | -"
+        same = [s for s in steady if float(s["re"]) == re and s["cells_per_d"] == r["cells_per_d"]]
+        if same:
+            s0 = same[0]
+            s_lift = sum(float(s0[k]) ** 2 for k in ("lift_x", "lift_y", "lift_z")) ** 0.5
+            st_text = f"{float(s0['cd']):.4f}, {s_lift:.3f}"
+        else:
+            st_text = "-"
+        print(f"| {re:g} | {r['cells_per_d']} | {r['cells']} | {r['iterations']} | {cd:.4f} | {r['converged']} | {lift:.3f} | {ref:.4f} "
+              f"| {100 * (cd / ref - 1):+.2f} % | {jp_text} | {st_text} | {float(r['solve_s']):.0f} |")
+
+
 case_table("Validation at the default mesh (d/32 at the sphere, 3 layers)", rows("sphere-validation.csv"))
 case_table("Mesh convergence at Re 100 (domain 32 d); the d/32 row is the validation's",
            rows("sphere-mesh.csv") + [r for r in rows("sphere-validation.csv") if float(r["re"]) == 100.0])
@@ -63,3 +95,5 @@ case_table("Domain size at Re 1 (d/32); the 32 d row is the validation's",
            rows("sphere-domain.csv") + [r for r in rows("sphere-validation.csv") if float(r["re"]) == 1.0])
 case_table("The lone sphere in the shipped dataset (d/16)", [r for r in rows("dataset.csv") if r["shape"] == "sphere"])
 stokes_table()
+transient_table("sphere-transient.csv", "Time-averaged (transient, LUST) runs of the lone sphere, against the steady run of the same mesh")
+transient_table("sphere-transient-linearupwind.csv", "The same with linearUpwind and the limited gradient, the steady runs' scheme (commit 2afe4ae)")
