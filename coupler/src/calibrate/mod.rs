@@ -203,7 +203,7 @@ pub fn calibrate(opt: &CalibrateOptions, log: &dyn Fn(&str)) -> Result<Calibrati
 
     // Beyond the data: where a fitted set leaves the range of a drag factor.
     let probe = report::w_range(&samples, &fitted.iter().map(|f| f.set.clone()).collect::<Vec<_>>(), base)?;
-    let data_re = samples.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| (lo.min(s.re), hi.max(s.re)));
+    let data_re = range(samples.iter().map(|s| s.re));
     let _ = writeln!(md, "\n## W beyond the data\n\nSmallest and largest W (with the neighbour factor) of any sphere over the dataset's shapes and flow directions at clump Re (on d_v) from 0.01 to 1000, the data being at {}-{}; the law clamps a negative W to 0 (no drag on that sphere) and counts it.\n\n| Re | {} |\n|---|{}", data_re.0, data_re.1, fitted.iter().map(|f| f.reduction.word()).collect::<Vec<_>>().join(" | "), "---|".repeat(fitted.len()));
     for (re, ranges) in &probe {
         let cells: Vec<String> = ranges.iter().map(|(lo, hi)| format!("{lo:.3} .. {hi:.3}")).collect();
