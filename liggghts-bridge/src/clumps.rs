@@ -11,16 +11,27 @@
 //! Two gaps of the C interface and how they are closed:
 //! - The row count (`size_local_rows`) is not exported. Two `compute reduce` of the bodies'
 //!   masses give it: sum / ave = count (ave is sum / count; the quotient is within a few ulps of
-//!   the integer). That count is LIGGGHTS' global one, which equals the local one because clump
-//!   arrays are refused unless LIGGGHTS runs on one rank.
+//!   the integer). That count is LIGGGHTS' global one, which equals the local one only on one
+//!   rank: so the computes serve a serial LIGGGHTS, and several ranks take the route below.
 //! - A compute re-evaluates only when the time step changed since its last evaluation. Every
 //!   coupling step runs at least one DEM step, but an EXECUTE command (liggghtsCommands) need
 //!   not, so after one the computes are deleted and created again.
+//!
+//! On several MPI ranks a clump's body lives on one rank (the one holding its reference point)
+//! and its spheres on whichever ranks hold them, and no rank knows how many bodies it owns
+//! through the C interface. There the bridge gathers each property into tag-indexed arrays
+//! through LIGGGHTS' own MPI data coupling (`data_liggghts_to_of`, the route CFDEM reads
+//! LIGGGHTS by; needs `fix couple/cfd ... mpi`, which the force fix needs anyway), and one rank
+//! (the first of the processor grid) publishes every clump, the others none; the coupler joins
+//! the ranks' clump rows as it joins their spheres. The data coupling cannot hand out "omega"
+//! (a per-atom name too) or "quat" (4 components), so they come from the angular momentum, the
+//! principal moments and the body axes ex/ey/ez, as LIGGGHTS derives them itself.
 //!
 //! LIGGGHTS initialises a compute only in the setup of a run (compute reduce looks its input up
 //! there, and evaluating it before segfaults), so after creating them the bridge runs
 //! `run 0 post no`: a setup without a time step, as every coupling step's `run N post no` does.
 
+use crate::clumps_gathered::Gathered;
 use crate::error::BridgeError;
 use crate::lammps::Lammps;
 use tandem_channel::{ArrayId, ElemType, Segment};
@@ -50,11 +61,13 @@ fn compute_id(property: &str) -> String {
 pub struct Clumps {
     /// The properties the segment has arrays for.
     wanted: Vec<(ArrayId, &'static str)>,
+    /// Set when LIGGGHTS runs on several ranks (the computes serve one rank only).
+    gathered: Option<Gathered>,
 }
 
 impl Clumps {
     /// `None` when the segment has no clump arrays. Fails (before HELLO) when the script has no
-    /// `fix multisphere` or LIGGGHTS runs on more than one rank.
+    /// `fix multisphere` (or, on several ranks, no coupling fix). Collective on several ranks.
     pub fn attach(lmp: &mut Lammps, seg: &Segment) -> Result<Option<Clumps>, BridgeError> {
         let wanted: Vec<_> = PROPERTIES.into_iter().filter(|(id, _)| seg.has(*id)).collect();
         if wanted.is_empty() {
@@ -69,11 +82,10 @@ impl Clumps {
         if !has_fix {
             return Err(BridgeError::NoMultisphere);
         }
-        let procs = lmp.nprocs()?;
-        if procs > 1 {
-            return Err(BridgeError::ClumpsNeedOneRank { procs });
+        if lmp.nprocs()? > 1 {
+            return Ok(Some(Clumps { wanted, gathered: Some(Gathered::attach(lmp)?) }));
         }
-        let clumps = Clumps { wanted };
+        let clumps = Clumps { wanted, gathered: None };
         clumps.create(lmp)?;
         Ok(Some(clumps))
     }
@@ -94,6 +106,9 @@ impl Clumps {
     /// Deletes and re-creates the computes, so that the next publication re-evaluates them at
     /// an unchanged time step (after an EXECUTE).
     pub fn refresh(&self, lmp: &mut Lammps) -> Result<(), BridgeError> {
+        if self.gathered.is_some() {
+            return Ok(()); // the data coupling reads the fix's containers as they are
+        }
         for id in [MASS_AVE, MASS_SUM, MASS] {
             lmp.command(&format!("uncompute {id}"))?;
         }
@@ -105,8 +120,12 @@ impl Clumps {
         self.create(lmp)
     }
 
-    /// Copies the local clumps into the clump arrays; returns their number.
-    pub fn publish(&self, lmp: &mut Lammps, seg: &mut Segment) -> Result<usize, BridgeError> {
+    /// Copies the local clumps into the clump arrays; returns their number. Collective on
+    /// several ranks.
+    pub fn publish(&mut self, lmp: &mut Lammps, seg: &mut Segment) -> Result<usize, BridgeError> {
+        if let Some(g) = &mut self.gathered {
+            return g.publish(lmp, seg);
+        }
         let n = local_count(lmp)?;
         let cap = seg.capacity();
         if n > cap {

@@ -66,10 +66,11 @@ pub enum BridgeError {
     )]
     NoMultisphere,
     #[error(
-        "clump arrays need LIGGGHTS on one MPI rank, but it runs on {procs}: tandem has one DEM \
-         channel, and a clump's spheres may live on other ranks than its body; use `processors 1 1 1`"
+        "clumps on several LIGGGHTS ranks are read through LIGGGHTS' MPI data coupling, which \
+         needs\n    fix cfd all couple/cfd couple_every <N> mpi\n    fix cfd2 all couple/cfd/force\n\
+         in the script (before `fix multisphere`), with <N> the DEM steps per coupling step"
     )]
-    ClumpsNeedOneRank { procs: usize },
+    ClumpsNeedCoupleFix,
     #[error("{n} clumps exceed the channel capacity {cap}; raise dem.max_spheres")]
     ClumpCapacity { n: usize, cap: usize },
     #[error("LIGGGHTS compute '{0}' created by the bridge gave no data (compute multisphere changed?)")]
@@ -84,13 +85,13 @@ impl BridgeError {
         match self {
             BridgeError::Usage(_)
             | BridgeError::FastWithClumps
-            | BridgeError::FastWithImplicit
-            | BridgeError::ClumpsNeedOneRank { .. } => 2,
+            | BridgeError::FastWithImplicit => 2,
             BridgeError::Capacity { .. } | BridgeError::ClumpCapacity { .. } => 3,
             BridgeError::NoForceFix { .. }
             | BridgeError::NoImplicitFix { .. }
             | BridgeError::MissingAtomArray(_)
-            | BridgeError::NoMultisphere => 4,
+            | BridgeError::NoMultisphere
+            | BridgeError::ClumpsNeedCoupleFix => 4,
             BridgeError::Link(_) | BridgeError::Protocol(_) => 5,
             _ => 1,
         }

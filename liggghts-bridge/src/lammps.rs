@@ -205,6 +205,17 @@ impl Lammps {
         Ok(n)
     }
 
+    /// This rank's place in the processor grid (`comm->myloc`).
+    pub fn grid_position(&self) -> Result<[usize; 3], LammpsError> {
+        let mut at = [0usize; 3];
+        for (k, name) in ["mylocx", "mylocy", "mylocz"].into_iter().enumerate() {
+            let p = self.global(name).ok_or(LammpsError::NoGlobal(name))?;
+            // SAFETY: "mylocx/y/z" are `int comm->myloc[3]`.
+            at[k] = unsafe { *(p as *const c_int) }.max(0) as usize;
+        }
+        Ok(at)
+    }
+
     /// The DEM time step, s.
     pub fn dt(&self) -> Result<f64, LammpsError> {
         let p = self.global("dt").ok_or(LammpsError::NoGlobal("dt"))?;
@@ -342,6 +353,75 @@ impl Lammps {
         } else {
             LocalRows::Array { rows: unsafe { std::slice::from_raw_parts(p as *const *const f64, n) }, ncomp }
         }))
+    }
+
+    /// The highest clump tag `fix multisphere` has given (the same on every rank); 0 without
+    /// the fix.
+    pub fn body_tag_max(&self) -> usize {
+        // SAFETY: live instance; the function looks the fix up and returns 0 without one.
+        unsafe { ffi::liggghts_get_maxtag_ms(self.handle) }.max(0) as usize
+    }
+
+    /// A per-body property of `fix multisphere` (a Multisphere container: "xcm", "masstotal",
+    /// ...) for every clump, indexed by tag - 1 (`ncomp` values per clump; zeros for tags no
+    /// rank holds), gathered from all ranks through the coupling fix's MPI data coupling
+    /// (`data_liggghts_to_of`, as CFDEM reads LIGGGHTS). Collective: every rank calls it with
+    /// the same arguments in the same order. Needs `fix couple/cfd ... mpi` (LIGGGHTS ends the
+    /// process without one) and [`Lammps::prime_body_gather`] once before the first call.
+    ///
+    /// Only names that are not also per-atom names work: LIGGGHTS looks a name up among the atom
+    /// arrays first and ends the process when a body property matches one ("omega", "density";
+    /// its atom "angmom" is misspelt, so "angmom" reaches the bodies). Vectors must have 3
+    /// components ("quat" cannot be gathered).
+    pub fn gather_bodies_f64(&mut self, property: &str, ncomp: usize, out: &mut Vec<f64>) -> Result<(), LammpsError> {
+        let kind = if ncomp == 1 { "scalar-multisphere" } else { "vector-multisphere" };
+        let n = self.body_tag_max();
+        out.clear();
+        out.resize(n * ncomp, 0.0);
+        if n == 0 {
+            return Ok(());
+        }
+        // SAFETY: LIGGGHTS writes len1 * len2 values, len1 = the body map's size = body_tag_max()
+        // read just now (nothing ran in between), len2 = ncomp, which it checks against the
+        // container (1 or 3); `out` holds that many.
+        unsafe { self.data_to_of(property, kind, out.as_mut_ptr() as *mut c_void, "double") }
+    }
+
+    /// [`Lammps::gather_bodies_f64`] for an integer scalar property ("clumptype").
+    pub fn gather_bodies_i32(&mut self, property: &str, out: &mut Vec<i32>) -> Result<(), LammpsError> {
+        let n = self.body_tag_max();
+        out.clear();
+        out.resize(n, 0);
+        if n == 0 {
+            return Ok(());
+        }
+        // SAFETY: as in gather_bodies_f64, one int per body.
+        unsafe { self.data_to_of(property, "scalar-multisphere", out.as_mut_ptr() as *mut c_void, "int") }
+    }
+
+    /// LIGGGHTS' data coupling reads the multisphere data pointer before looking the property up
+    /// and sets it only while looking up a name that is no atom array, so the first body gather
+    /// of a process would end it ("requires a fix multisphere"). Gathering the per-atom
+    /// `dragforce` of `fix couple/cfd/force` once (a name found past the multisphere lookup)
+    /// sets it. Collective.
+    pub fn prime_body_gather(&mut self) -> Result<(), LammpsError> {
+        // SAFETY: live instance.
+        let n = unsafe { ffi::liggghts_get_maxtag(self.handle) }.max(0) as usize;
+        let mut buf = vec![0.0f64; 3 * n.max(1)];
+        // SAFETY: a per-atom vector has len1 = the highest atom tag (read just now) and len2 = 3.
+        unsafe { self.data_to_of("dragforce", "vector-atom", buf.as_mut_ptr() as *mut c_void, "double") }
+    }
+
+    /// # Safety
+    /// `buf` must hold the `len1 * len2` values of the `datatype` LIGGGHTS writes for `name`.
+    unsafe fn data_to_of(&mut self, name: &str, kind: &str, buf: *mut c_void, datatype: &str) -> Result<(), LammpsError> {
+        let (n, k, d) = (cstr(name)?, cstr(kind)?, cstr(datatype)?);
+        // The function takes a `T**` by reference and writes through its first row.
+        let mut row: *mut c_void = buf;
+        let mut data: *mut c_void = &mut row as *mut *mut c_void as *mut c_void;
+        // SAFETY: live instance, valid C strings; `data` -> `row` -> the caller's buffer.
+        unsafe { ffi::data_liggghts_to_of(n.as_ptr(), k.as_ptr(), self.handle, &mut data, d.as_ptr()) };
+        Ok(())
     }
 
     /// Deletes the instance and finalises MPI (mpirun complains otherwise).

@@ -5,6 +5,7 @@
 
 mod cli;
 mod clumps;
+mod clumps_gathered;
 mod error;
 mod ffi;
 mod lammps;

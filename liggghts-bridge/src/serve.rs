@@ -129,7 +129,7 @@ impl Server {
 
     /// Copies the spheres (and clumps) into the arrays the coupler put in the segment; sets
     /// count, clump_count and time.
-    fn publish(&self, lmp: &mut Lammps, seg: &mut Segment) -> Result<usize, BridgeError> {
+    fn publish(&mut self, lmp: &mut Lammps, seg: &mut Segment) -> Result<usize, BridgeError> {
         let t0 = Instant::now();
         let n = lmp.nlocal()?;
         let cap = seg.capacity();
@@ -167,7 +167,7 @@ impl Server {
                 }
             }
         }
-        let n_clumps = match &self.clumps {
+        let n_clumps = match &mut self.clumps {
             Some(clumps) => clumps.publish(lmp, seg)?,
             None => 0,
         };

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! LIGGGHTS on two MPI ranks (`dem.ranks = 2`, the script's `processors 1 2 1`) on the real
-//! codes: the same coupled result as the serial run while spheres migrate between the ranks;
-//! a grid that does not fit the ranks, a missing mpirun and clumps across ranks refused before
-//! the run; a rank that dies ends the run within seconds naming the rank, and leaves no process
+//! codes: the same coupled result as the serial run while spheres migrate between the ranks,
+//! and for a clump whose spheres sit on both ranks; a grid that does not fit the ranks and a
+//! missing mpirun refused before the run; a rank that dies ends the run within seconds naming the rank, and leaves no process
 //! and no segment behind.
 
 use std::path::{Path, PathBuf};
@@ -86,14 +86,83 @@ fn a_missing_mpirun_is_refused_before_the_run() {
     assert!(!out.exists(), "refused before the run: no run directory");
 }
 
+/// The clump settling tutorial's cylinder (4 spheres 2 mm apart along z) for 0.1 s, serial or
+/// on two ranks split at z = 45 mm (`processors 1 1 2`), without the tutorial's
+/// terminal-velocity check (0.1 s is the start of the fall). LIGGGHTS' insert/pack does not
+/// insert a clump across a rank boundary, so, as in the spout beds, an init script inserts it
+/// serially (its centre within 1 mm of the split: LIGGGHTS places the centre in the insertion
+/// box, narrowed here) and writes a restart that the coupled script reads.
+fn settling_cylinder(test: &str, ranks: usize) -> PathBuf {
+    let dem = if ranks == 1 { "script = \"DEM/in.coupled\"\ninit_script = \"DEM/in.init\"".to_string() } else { format!("script = \"DEM/in.coupled\"\ninit_script = \"DEM/in.init\"\nranks = {ranks}") };
+    let case = tutorial_copy(test, "clumpSettling", "cylinder.toml", &[("end_time = 0.6", "end_time = 0.1"), ("script = \"DEM/in.cylinder\"", &dem), ("particle_vtk_every = 100", "particle_vtk_every = 10")]);
+    let text = std::fs::read_to_string(&case).unwrap();
+    std::fs::write(&case, &text[..text.find("[check]").unwrap()]).unwrap();
+    let dem_dir = case.parent().unwrap().join("DEM");
+    let tutorial = std::fs::read_to_string(dem_dir.join("in.cylinder")).unwrap();
+    let line = |start: &str| tutorial.lines().find(|l| l.starts_with(start)).unwrap_or_else(|| panic!("no '{start}' line in in.cylinder")).to_string();
+    let box_at = "region  start block 0.04 0.05 0.375 0.385 0.04 0.05 units box";
+    assert!(tutorial.contains(box_at));
+    let until_insertion = &tutorial[..tutorial.find("fix     cfd all couple/cfd").unwrap()];
+    let init = format!("{}\nfix     ms all multisphere\nrun     1\nwrite_restart   settled.restart\n", until_insertion.replacen(box_at, "region  start block 0.04 0.05 0.375 0.385 0.044 0.046 units box", 1));
+    std::fs::write(dem_dir.join("in.init"), init).unwrap();
+    let grid = if ranks > 1 { format!("processors      1 1 {ranks}\n") } else { String::new() };
+    let coupled = [
+        "atom_style      granular\natom_modify     map array sort 0 0\ncommunicate     single vel yes\nboundary        f f f\nnewton          off\nunits           si".to_string(),
+        grid,
+        "read_restart    settled.restart\nneighbor        0.002 bin\nneigh_modify    delay 0".into(),
+        line("fix         m1"), line("fix         m2"), line("fix         m3"), line("fix         m4"),
+        line("pair_style"), line("pair_coeff"), line("timestep"), line("fix     ywalls1"), line("fix pts1"),
+        "fix     cfd all couple/cfd couple_every 10 mpi\nfix     cfd2 all couple/cfd/force\nfix     ms all multisphere".into(),
+        line("fix         gravi"),
+        "thermo_style    custom step atoms ke\nthermo          1000\nthermo_modify   lost ignore norm no\nrun     0".into(),
+    ]
+    .join("\n");
+    std::fs::write(dem_dir.join("in.coupled"), coupled + "\n").unwrap();
+    case
+}
+
+/// z of every sphere in a particle VTK file of a run.
+fn sphere_z(vtk: &Path) -> Vec<f64> {
+    let text = std::fs::read_to_string(vtk).unwrap();
+    let mut lines = text.lines().skip_while(|l| !l.starts_with("POINTS "));
+    let n: usize = lines.next().unwrap().split_whitespace().nth(1).unwrap().parse().unwrap();
+    lines.take(n).map(|l| l.split_whitespace().nth(2).unwrap().parse().unwrap()).collect()
+}
+
+/// A clump whose spheres sit on both ranks (and its body on one of them) is coupled as in the
+/// serial run: the coupler joins the ranks' spheres and the clump rows one rank gathers
+/// through LIGGGHTS' data coupling, and the per-sphere forces it writes back to each rank sum
+/// to the same body force.
 #[test]
-fn clumps_across_ranks_are_refused_clearly() {
-    let case = tutorial_copy("par-clumps", "clumpSettling", "cylinder.toml", &[]);
-    let text_before = std::fs::read_to_string(&case).unwrap();
-    std::fs::write(&case, text_before.replacen("[dem]\n", "[dem]\nranks = 2\n", 1)).unwrap();
-    let (o, t) = run(&["check", case.to_str().unwrap()]);
-    assert!(!o.status.success());
-    assert!(t.contains("dem.ranks") && t.contains("clumps across LIGGGHTS ranks are not supported"), "{t}");
+fn a_clump_split_across_two_ranks_settles_as_in_the_serial_run() {
+    let serial = run_ok(&settling_cylinder("par-clump-serial", 1));
+    let two = run_ok(&settling_cylinder("par-clump-two", 2));
+    let screen = std::fs::read_to_string(two.join("log.liggghts-screen")).unwrap();
+    assert!(screen.contains("1 by 1 by 2 MPI processor grid"), "LIGGGHTS did not run on 2 ranks:\n{screen}");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(two.join("particles")).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    let z = sphere_z(files.last().unwrap());
+    assert_eq!(z.len(), 4, "{z:?}");
+    assert!(z.iter().any(|&z| z < 0.045) && z.iter().any(|&z| z > 0.045), "the clump's spheres are not on both sides of the rank split at z = 45 mm: {z:?}");
+    let (h1, r1) = series(&serial);
+    let (h2, r2) = series(&two);
+    assert_eq!(h1, h2);
+    assert_eq!(r1.len(), 100);
+    assert_eq!(r1.len(), r2.len());
+    let vy = column(&h1, "v_mean_y");
+    assert!(r1[r1.len() - 1][vy] < -0.05, "the clump did not fall: v_y = {}", r1[r1.len() - 1][vy]);
+    // Tolerance: LIGGGHTS sums a body's sphere forces across the ranks in another order than
+    // serially and the two runs derive the clump's angular velocity and orientation by
+    // different (equivalent) arithmetic (principal axes and angular momentum on two ranks): a
+    // few ulps per step, which this smooth fall does not amplify; 1e-9 of each column's scale
+    // is that with a margin of ~10^4, and far below any physical difference (a force written
+    // to the wrong sphere or lost on one rank changes v_y by percents).
+    for (c, name) in h1.iter().enumerate() {
+        let scale = r1.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+        for (k, (a, b)) in r1.iter().zip(&r2).enumerate() {
+            assert!((a[c] - b[c]).abs() <= 1e-9 * scale, "{name}, row {k}: serial {} vs 2 ranks {}", a[c], b[c]);
+        }
+    }
 }
 
 /// Pid of the bridge process of MPI rank `rank` in the run in `out` (both ranks have the same

@@ -71,17 +71,14 @@ impl Particles {
         copy_vec3(seg, ArrayId::ClumpOmega, nc, &mut c.omega);
         copy_f64(seg, ArrayId::ClumpMass, nc, &mut c.mass);
         c.quat.clear();
-        if let Some(a) = seg.f64s(ArrayId::ClumpOrientation) {
-            let m = (4 * nc).min(a.len()) / 4 * 4;
-            c.quat.extend_from_slice(bytemuck::cast_slice::<f64, [f64; 4]>(&a[..m]));
-        }
+        append_quat(seg, nc, &mut c.quat);
     }
 }
 
 impl Particles {
-    /// The spheres of several DEM ranks, back to back in rank order (`rows` = where each rank's
-    /// rows land). Clumps are read from the first segment only (clumps across ranks are refused
-    /// before the run).
+    /// The spheres and clumps of several DEM ranks, back to back in rank order (`rows` = where
+    /// each rank's sphere rows land). Clumps are matched to spheres by tag, so which rank
+    /// publishes a clump does not matter (a parallel LIGGGHTS publishes them all from one).
     pub fn read_ranks<'a>(&mut self, mut segs: impl Iterator<Item = (&'a Segment, std::ops::Range<usize>)>) {
         let Some((first, rows)) = segs.next() else {
             *self = Particles::default();
@@ -96,7 +93,24 @@ impl Particles {
             append_vec3(seg, ArrayId::V, n, &mut self.v);
             append_vec3(seg, ArrayId::Omega, n, &mut self.omega);
             append_i32(seg, ArrayId::Molecule, n, &mut self.molecule);
+            append_f64(seg, ArrayId::Mass, n, &mut self.mass);
+            let nc = (seg.header().clump_count as usize).min(seg.capacity());
+            let c = &mut self.clumps;
+            append_i32(seg, ArrayId::ClumpTag, nc, &mut c.tag);
+            append_i32(seg, ArrayId::ClumpType, nc, &mut c.kind);
+            append_vec3(seg, ArrayId::ClumpX, nc, &mut c.xcm);
+            append_vec3(seg, ArrayId::ClumpV, nc, &mut c.vcm);
+            append_vec3(seg, ArrayId::ClumpOmega, nc, &mut c.omega);
+            append_f64(seg, ArrayId::ClumpMass, nc, &mut c.mass);
+            append_quat(seg, nc, &mut c.quat);
         }
+    }
+}
+
+fn append_quat(seg: &Segment, n: usize, out: &mut Vec<[f64; 4]>) {
+    if let Some(a) = seg.f64s(ArrayId::ClumpOrientation) {
+        let m = (4 * n).min(a.len()) / 4 * 4;
+        out.extend_from_slice(bytemuck::cast_slice::<f64, [f64; 4]>(&a[..m]));
     }
 }
 

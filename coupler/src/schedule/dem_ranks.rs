@@ -9,7 +9,7 @@ use crate::case::{Case, CaseError};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
-/// The checks that need no process: the rank count, clumps, and the script's `processors` grid.
+/// The checks that need no process: the rank count and the script's `processors` grid.
 pub fn check(case: &Case) -> Result<(), CaseError> {
     let ranks = case.spec.dem.ranks;
     let invalid = |what: String| CaseError::Invalid { file: case.file.clone(), key: "dem.ranks".into(), what };
@@ -18,11 +18,6 @@ pub fn check(case: &Case) -> Result<(), CaseError> {
     }
     if ranks == 1 {
         return Ok(());
-    }
-    if case.spec.clumps.is_some() {
-        return Err(invalid(format!(
-            "{ranks}: clumps across LIGGGHTS ranks are not supported yet (a clump's spheres and its body can sit on different ranks); use dem.ranks = 1 with [clumps]"
-        )));
     }
     let text = std::fs::read_to_string(&case.dem_script).map_err(|e| invalid(format!("cannot read the DEM script {}: {e}", case.dem_script.display())))?;
     grid_fits(&text, ranks).map_err(|w| invalid(format!("{ranks}, but {}: {w}", case.dem_script.display())))
