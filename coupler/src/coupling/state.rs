@@ -54,63 +54,56 @@ impl Particles {
     }
 
     pub fn read_from(&mut self, seg: &Segment, n: usize) {
-        let n = n.min(seg.capacity());
-        copy_i32(seg, ArrayId::Id, n, &mut self.id);
-        copy_f64(seg, ArrayId::Radius, n, &mut self.radius);
-        copy_vec3(seg, ArrayId::X, n, &mut self.x);
-        copy_vec3(seg, ArrayId::V, n, &mut self.v);
-        copy_vec3(seg, ArrayId::Omega, n, &mut self.omega);
-        copy_i32(seg, ArrayId::Molecule, n, &mut self.molecule);
-        copy_f64(seg, ArrayId::Mass, n, &mut self.mass);
-        let nc = (seg.header().clump_count as usize).min(seg.capacity());
-        let c = &mut self.clumps;
-        copy_i32(seg, ArrayId::ClumpTag, nc, &mut c.tag);
-        copy_i32(seg, ArrayId::ClumpType, nc, &mut c.kind);
-        copy_vec3(seg, ArrayId::ClumpX, nc, &mut c.xcm);
-        copy_vec3(seg, ArrayId::ClumpV, nc, &mut c.vcm);
-        copy_vec3(seg, ArrayId::ClumpOmega, nc, &mut c.omega);
-        copy_f64(seg, ArrayId::ClumpMass, nc, &mut c.mass);
-        c.quat.clear();
-        append_quat(seg, nc, &mut c.quat);
+        self.clear();
+        self.append_from(seg, n);
     }
-}
 
-impl Particles {
     /// The spheres and clumps of several DEM ranks, back to back in rank order (`rows` = where
     /// each rank's sphere rows land). Clumps are matched to spheres by tag, so which rank
     /// publishes a clump does not matter (a parallel LIGGGHTS publishes them all from one).
-    pub fn read_ranks<'a>(&mut self, mut segs: impl Iterator<Item = (&'a Segment, std::ops::Range<usize>)>) {
-        let Some((first, rows)) = segs.next() else {
-            *self = Particles::default();
-            return;
-        };
-        self.read_from(first, rows.len());
+    pub fn read_ranks<'a>(&mut self, segs: impl Iterator<Item = (&'a Segment, std::ops::Range<usize>)>) {
+        self.clear();
         for (seg, rows) in segs {
-            let n = rows.len().min(seg.capacity());
-            append_i32(seg, ArrayId::Id, n, &mut self.id);
-            append_f64(seg, ArrayId::Radius, n, &mut self.radius);
-            append_vec3(seg, ArrayId::X, n, &mut self.x);
-            append_vec3(seg, ArrayId::V, n, &mut self.v);
-            append_vec3(seg, ArrayId::Omega, n, &mut self.omega);
-            append_i32(seg, ArrayId::Molecule, n, &mut self.molecule);
-            append_f64(seg, ArrayId::Mass, n, &mut self.mass);
-            let nc = (seg.header().clump_count as usize).min(seg.capacity());
-            let c = &mut self.clumps;
-            append_i32(seg, ArrayId::ClumpTag, nc, &mut c.tag);
-            append_i32(seg, ArrayId::ClumpType, nc, &mut c.kind);
-            append_vec3(seg, ArrayId::ClumpX, nc, &mut c.xcm);
-            append_vec3(seg, ArrayId::ClumpV, nc, &mut c.vcm);
-            append_vec3(seg, ArrayId::ClumpOmega, nc, &mut c.omega);
-            append_f64(seg, ArrayId::ClumpMass, nc, &mut c.mass);
-            append_quat(seg, nc, &mut c.quat);
+            self.append_from(seg, rows.len());
         }
     }
-}
 
-fn append_quat(seg: &Segment, n: usize, out: &mut Vec<[f64; 4]>) {
-    if let Some(a) = seg.f64s(ArrayId::ClumpOrientation) {
-        let m = (4 * n).min(a.len()) / 4 * 4;
-        out.extend_from_slice(bytemuck::cast_slice::<f64, [f64; 4]>(&a[..m]));
+    /// Empties every array, keeping the allocations.
+    fn clear(&mut self) {
+        for v in [&mut self.id, &mut self.molecule, &mut self.clumps.tag, &mut self.clumps.kind] {
+            v.clear();
+        }
+        for v in [&mut self.radius, &mut self.mass, &mut self.clumps.mass] {
+            v.clear();
+        }
+        for v in [&mut self.x, &mut self.v, &mut self.omega, &mut self.clumps.xcm, &mut self.clumps.vcm, &mut self.clumps.omega] {
+            v.clear();
+        }
+        self.clumps.quat.clear();
+    }
+
+    /// Appends a segment's first `n` sphere rows and its clump rows.
+    fn append_from(&mut self, seg: &Segment, n: usize) {
+        let n = n.min(seg.capacity());
+        append_i32(seg, ArrayId::Id, n, &mut self.id);
+        append_f64(seg, ArrayId::Radius, n, &mut self.radius);
+        append_vec3(seg, ArrayId::X, n, &mut self.x);
+        append_vec3(seg, ArrayId::V, n, &mut self.v);
+        append_vec3(seg, ArrayId::Omega, n, &mut self.omega);
+        append_i32(seg, ArrayId::Molecule, n, &mut self.molecule);
+        append_f64(seg, ArrayId::Mass, n, &mut self.mass);
+        let nc = (seg.header().clump_count as usize).min(seg.capacity());
+        let c = &mut self.clumps;
+        append_i32(seg, ArrayId::ClumpTag, nc, &mut c.tag);
+        append_i32(seg, ArrayId::ClumpType, nc, &mut c.kind);
+        append_vec3(seg, ArrayId::ClumpX, nc, &mut c.xcm);
+        append_vec3(seg, ArrayId::ClumpV, nc, &mut c.vcm);
+        append_vec3(seg, ArrayId::ClumpOmega, nc, &mut c.omega);
+        append_f64(seg, ArrayId::ClumpMass, nc, &mut c.mass);
+        if let Some(a) = seg.f64s(ArrayId::ClumpOrientation) {
+            let m = (4 * nc).min(a.len()) / 4 * 4;
+            c.quat.extend_from_slice(bytemuck::cast_slice::<f64, [f64; 4]>(&a[..m]));
+        }
     }
 }
 
@@ -144,11 +137,6 @@ pub(super) fn copy_f64(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<f64>)
 pub(super) fn copy_vec3(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<[f64; 3]>) {
     out.clear();
     append_vec3(seg, id, n, out);
-}
-
-pub(super) fn copy_i32(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<i32>) {
-    out.clear();
-    append_i32(seg, id, n, out);
 }
 
 fn append_f64(seg: &Segment, id: ArrayId, n: usize, out: &mut Vec<f64>) {
