@@ -39,6 +39,17 @@ fn run_ok(case: &Path) -> PathBuf {
     out
 }
 
+/// Every series column of the 2-rank run within `rel` of the column's largest magnitude in the
+/// serial run, row by row.
+fn assert_columns_agree(header: &[String], serial: &[Vec<f64>], two: &[Vec<f64>], rel: f64) {
+    for (c, name) in header.iter().enumerate() {
+        let scale = serial.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+        for (k, (a, b)) in serial.iter().zip(two).enumerate() {
+            assert!((a[c] - b[c]).abs() <= rel * scale, "{name}, row {k}: serial {} vs 2 ranks {}", a[c], b[c]);
+        }
+    }
+}
+
 #[test]
 fn two_ranks_give_the_serial_result_while_spheres_migrate() {
     let serial = run_ok(&four_spheres("par-serial", "0.05", 1, ""));
@@ -58,12 +69,7 @@ fn two_ranks_give_the_serial_result_while_spheres_migrate() {
     // sums a cell's spheres in row order and no two spheres share a cell, and OpenFOAM runs
     // serially in both: nothing is summed in a different order, so the runs agree to rounding
     // of the printed 11 digits (1e-10 of each column's scale).
-    for (c, name) in h1.iter().enumerate() {
-        let scale = r1.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
-        for (k, (a, b)) in r1.iter().zip(&r2).enumerate() {
-            assert!((a[c] - b[c]).abs() <= 1e-10 * scale, "{name}, row {k}: serial {} vs 2 ranks {}", a[c], b[c]);
-        }
-    }
+    assert_columns_agree(&h1, &r1, &r2, 1e-10);
 }
 
 #[test]
@@ -157,12 +163,7 @@ fn a_clump_split_across_two_ranks_settles_as_in_the_serial_run() {
     // few ulps per step, which this smooth fall does not amplify; 1e-9 of each column's scale
     // is that with a margin of ~10^4, and far below any physical difference (a force written
     // to the wrong sphere or lost on one rank changes v_y by percents).
-    for (c, name) in h1.iter().enumerate() {
-        let scale = r1.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
-        for (k, (a, b)) in r1.iter().zip(&r2).enumerate() {
-            assert!((a[c] - b[c]).abs() <= 1e-9 * scale, "{name}, row {k}: serial {} vs 2 ranks {}", a[c], b[c]);
-        }
-    }
+    assert_columns_agree(&h1, &r1, &r2, 1e-9);
 }
 
 /// Pid of the bridge process of MPI rank `rank` in the run in `out` (both ranks have the same
