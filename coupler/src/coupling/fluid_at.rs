@@ -33,6 +33,10 @@ pub(super) struct FluidAt {
     rho: f64,
     // per cell, reused
     grad_u: Vec<[[f64; 3]; 3]>,
+    /// The step at which each cell's `grad_u`, `u_lo`, `u_hi` were last computed (only cells
+    /// that hold a sphere's centre are), and this step's number.
+    prepared: Vec<u32>,
+    step: u32,
     /// Range of U over each cell and its face neighbours (limits the linear reconstruction).
     u_lo: Vec<[f64; 3]>,
     u_hi: Vec<[f64; 3]>,
@@ -75,6 +79,8 @@ impl FluidAt {
             gradient: (needs.vorticity || linear).then(|| GaussGradient::new(mesh)),
             rho,
             grad_u: vec![],
+            prepared: vec![],
+            step: 0,
             u_lo: vec![],
             u_hi: vec![],
             vorticity: vec![],
@@ -97,7 +103,7 @@ impl FluidAt {
         self.nu.clear();
         self.nu.resize(n, 0.0);
         if self.interpolation == Interpolation::Linear {
-            self.prepare_linear(mesh, f)?;
+            self.prepare_linear(mesh, f, cells)?;
         }
         let (mut u_cells, mut uf, mut nu) = (std::mem::take(&mut self.u_cells), std::mem::take(&mut self.uf), std::mem::take(&mut self.nu));
         let this = &*self;
@@ -128,27 +134,48 @@ impl FluidAt {
         self.interpolation == Interpolation::Linear
     }
 
-    /// Gauss gradient of U and each cell's neighbourhood range, once per step.
-    fn prepare_linear(&mut self, mesh: &PolyMesh, f: &FluidState) -> Result<(), CouplingError> {
+    /// Gauss gradient of U and the range of U over each cell and its face neighbours, once per
+    /// step, in the cells that hold a sphere's centre (a bed fills part of the mesh: the
+    /// whole-field face loop cost ErgunTestMPI 0.4-0.9 ms a step, as much as its 10,000 spheres'
+    /// reconstruction).
+    fn prepare_linear(&mut self, mesh: &PolyMesh, f: &FluidState, cells: &[Option<usize>]) -> Result<(), CouplingError> {
         let nc = mesh.n_cells();
         check_rows("U", f.u.len(), nc)?;
-        if let Some(g) = &self.gradient {
-            g.vector_gradient(mesh, &f.u, &mut self.grad_u);
+        let Some(g) = &self.gradient else { return Ok(()) };
+        if self.prepared.len() != nc {
+            self.prepared.clear();
+            self.prepared.resize(nc, 0);
+            self.grad_u.resize(nc, [[0.0; 3]; 3]);
+            self.u_lo.resize(nc, [0.0; 3]);
+            self.u_hi.resize(nc, [0.0; 3]);
+            self.step = 0;
         }
-        self.u_lo.clear();
-        self.u_lo.extend_from_slice(&f.u);
-        self.u_hi.clear();
-        self.u_hi.extend_from_slice(&f.u);
+        self.step = self.step.wrapping_add(1);
+        if self.step == 0 {
+            // Wrapped: every stamp could now look current.
+            self.prepared.fill(0);
+            self.step = 1;
+        }
         let (own, nei) = (mesh.owner(), mesh.neighbour());
-        for (face, &n) in nei.iter().enumerate() {
-            let (a, b) = (own[face] as usize, n as usize);
-            for k in 0..3 {
-                let (ua, ub) = (f.u[a][k], f.u[b][k]);
-                self.u_lo[a][k] = self.u_lo[a][k].min(ub);
-                self.u_hi[a][k] = self.u_hi[a][k].max(ub);
-                self.u_lo[b][k] = self.u_lo[b][k].min(ua);
-                self.u_hi[b][k] = self.u_hi[b][k].max(ua);
+        for &c in cells.iter().flatten() {
+            if self.prepared[c] == self.step {
+                continue;
             }
+            self.prepared[c] = self.step;
+            self.grad_u[c] = g.cell_vector_gradient(mesh, &f.u, c);
+            let (mut lo, mut hi) = (f.u[c], f.u[c]);
+            for &face in mesh.cell_faces(c) {
+                let face = face as usize;
+                if face >= nei.len() {
+                    continue;
+                }
+                let other = if own[face] as usize == c { nei[face] } else { own[face] } as usize;
+                for k in 0..3 {
+                    lo[k] = lo[k].min(f.u[other][k]);
+                    hi[k] = hi[k].max(f.u[other][k]);
+                }
+            }
+            (self.u_lo[c], self.u_hi[c]) = (lo, hi);
         }
         Ok(())
     }

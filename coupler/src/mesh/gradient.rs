@@ -79,6 +79,38 @@ impl GaussGradient {
         }
     }
 
+    /// Cell `c`'s entry of [`vector_gradient`](Self::vector_gradient), bit for bit (its faces
+    /// are summed in the same order, face index): for the few cells a step needs when spheres
+    /// fill only part of the mesh.
+    pub fn cell_vector_gradient(&self, mesh: &PolyMesh, u: &[[f64; 3]], c: usize) -> [[f64; 3]; 3] {
+        let (sf, own, nei) = (mesh.face_areas(), mesh.owner(), mesh.neighbour());
+        let mut g = [[0.0; 3]; 3];
+        for &f in mesh.cell_faces(c) {
+            let f = f as usize;
+            let s = [sf[f].x, sf[f].y, sf[f].z];
+            let p = own[f] as usize;
+            let (uf, sign) = if f < self.weights.len() {
+                let n = nei[f] as usize;
+                let w = self.weights[f];
+                ([0, 1, 2].map(|k| w * u[p][k] + (1.0 - w) * u[n][k]), if p == c { 1.0 } else { -1.0 })
+            } else {
+                (u[p], 1.0)
+            };
+            for i in 0..3 {
+                for j in 0..3 {
+                    g[i][j] += sign * s[i] * uf[j];
+                }
+            }
+        }
+        let v = mesh.cell_volumes()[c];
+        for row in g.iter_mut() {
+            for x in row.iter_mut() {
+                *x /= v;
+            }
+        }
+        g
+    }
+
     /// Curl of a cell vector field (the vorticity for a velocity field), using `scratch` for the
     /// gradient.
     pub fn curl(&self, mesh: &PolyMesh, u: &[[f64; 3]], scratch: &mut Vec<[[f64; 3]; 3]>, out: &mut Vec<[f64; 3]>) {
@@ -100,6 +132,22 @@ mod tests {
 
     fn boxed() -> PolyMesh {
         PolyMesh::structured_box(Vec3::new(-0.1, 0.2, 0.0), Vec3::new(0.6, 0.5, 0.4), [6, 5, 4]).unwrap()
+    }
+
+    /// One cell's gradient is the whole field's entry, bit for bit, on a graded mesh too.
+    #[test]
+    fn one_cell_gradient_is_the_fields_entry() {
+        let box_mesh = boxed();
+        let graded = box_mesh.with_points_mapped(|p| Vec3::new(p.x + 0.3 * p.y * p.y, p.y * (1.0 + 0.5 * p.z), p.z + 0.1 * p.x)).unwrap();
+        for mesh in [&box_mesh, &graded] {
+            let u: Vec<[f64; 3]> = mesh.cell_centres().iter().map(|c| [c.x.sin() + c.y * c.z, c.y.cos() * c.x, 2.0 * c.z - c.x * c.y]).collect();
+            let g = GaussGradient::new(mesh);
+            let mut all = vec![];
+            g.vector_gradient(mesh, &u, &mut all);
+            for (c, want) in all.iter().enumerate() {
+                assert_eq!(&g.cell_vector_gradient(mesh, &u, c), want, "cell {c}");
+            }
+        }
     }
 
     /// Cells none of whose faces is a boundary face.

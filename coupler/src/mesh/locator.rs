@@ -19,6 +19,8 @@ use super::{Aabb, PolyMesh, Vec3};
 
 const NO_CELL: u32 = u32::MAX;
 
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
 /// Tuning knobs, with defaults that suit hexahedral and graded meshes.
 #[derive(Debug, Clone, Copy)]
 pub struct LocatorOptions {
@@ -63,6 +65,8 @@ pub struct CellLocator {
     /// than that beyond a boundary face plane is in no cell.
     convex: bool,
     opts: LocatorOptions,
+    /// Distinct for every locator built in this process (see [`id`](Self::id)).
+    id: u64,
 }
 
 /// kiddo 4's ImmutableKdTree panics ("mid > len") while balancing when many centres share a
@@ -178,6 +182,7 @@ impl CellLocator {
             bounds_tol: opts.rel_tol * bounds.diagonal(),
             convex: opts.convex_shortcut && regular && super::convexity::is_convex(mesh, MAX_EXCESS_FOR_SLACK),
             opts,
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         }
     }
 
@@ -188,6 +193,11 @@ impl CellLocator {
 
     pub fn n_cells(&self) -> usize {
         self.cells.len()
+    }
+
+    /// Tells locators apart: whatever was found with one (cells, slacks) means nothing to another.
+    pub fn id(&self) -> u64 {
+        self.id
     }
 
     /// Whether points beyond a boundary face are known outside without a search.

@@ -53,6 +53,8 @@ pub(super) struct LastStep {
     rows: RowState,
     /// Rows reused in the last step.
     reused: usize,
+    /// The locator the rows were located with ([`CellLocator::id`]).
+    locator: Option<u64>,
     /// One per worker when the rows are split between threads (kept: no allocation per step).
     parts: Vec<Part>,
 }
@@ -164,6 +166,10 @@ pub(super) fn distribute_points(
         distribute_rows(&inputs, 0..ns, None, &mut planes, map);
         return;
     };
+    if l.locator != Some(locator.id()) {
+        // Another mesh (or locator): nothing located with the last one holds here.
+        *l = LastStep { locator: Some(locator.id()), ..LastStep::default() };
+    }
     // The previous map is read while the new one is written into the other buffer.
     std::mem::swap(map, &mut l.map);
     l.rows.resize(ns);

@@ -739,6 +739,75 @@ fn reuse_within_slack_matches_locating_afresh() {
     }
 }
 
+/// Spheres creeping in one direction (a bed settling or drifting: each step a fiftieth of a cell)
+/// are reused while within their slack and located again once past it: small moves do not add
+/// up unseen, the maps equal those of locating every point afresh at every step, also as spheres
+/// cross walls and, on the frustum, its slanted faces.
+#[test]
+fn creeping_spheres_are_relocated_once_past_their_slack() {
+    let size = [0.01, 0.02, 0.01];
+    let meshes = [
+        PolyMesh::structured_box(Vec3::zeros(), Vec3::new(size[0], size[1], size[2]), [4, 8, 4]).unwrap(),
+        graded_box(size, [4, 8, 4]),
+        frustum([4, 4, 8]),
+    ];
+    let dir = [0.8, 0.5, -0.33];
+    for (k, mesh) in meshes.iter().enumerate() {
+        let loc = CellLocator::new(mesh);
+        let b = mesh.bounds();
+        let (lo, hi) = ([b.min.x, b.min.y, b.min.z], [b.max.x, b.max.y, b.max.z]);
+        let h = mesh.cell_volumes().iter().cloned().fold(f64::INFINITY, f64::min).cbrt();
+        for (model, r) in [(Divided::new(0.3).unwrap(), 0.3 * h), (BigParticle::new(0.3, 100).unwrap(), 0.6 * h)] {
+            let mut c = cloud(300, lo, hi, r, 5 + k as u64);
+            let mut seed = 7 + k as u64;
+            let (mut reused, mut rows) = (0, 0);
+            let (mut kept, mut fresh) = (SphereCellMap::default(), SphereCellMap::default());
+            for step in 0..60 {
+                for x in c.x.iter_mut() {
+                    for (a, d) in x.iter_mut().zip(dir) {
+                        *a += 0.02 * h * d + 1e-4 * h * (lcg(&mut seed) - 0.5);
+                    }
+                }
+                let mut cells = vec![None; c.r.len()];
+                loc.locate_many(&c.x, &mut cells);
+                let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None };
+                model.distribute(mesh, &loc, &sph, &cells, &mut kept);
+                model.distribute_afresh(&loc, &sph, &cells, &mut fresh);
+                for i in 0..c.r.len() {
+                    assert_eq!(kept.sphere(i), fresh.sphere(i), "mesh {k}, {} step {step}, sphere {i}", model.name());
+                }
+                reused += model.reused_last_step();
+                rows += c.r.len();
+            }
+            assert!(reused > 0 && reused < rows, "mesh {k}, {}: {reused} of {rows} rows reused", model.name());
+        }
+    }
+}
+
+/// What a model remembers from one mesh is not reused on another: the same spheres, first on a
+/// box, then on a graded box of the same cell count (so that cell numbers and positions look
+/// alike), give the graded box's own maps.
+#[test]
+fn a_model_moved_to_another_mesh_locates_afresh() {
+    let size = [0.01, 0.02, 0.01];
+    let (a, b) = (PolyMesh::structured_box(Vec3::zeros(), Vec3::new(size[0], size[1], size[2]), [4, 8, 4]).unwrap(), graded_box(size, [4, 8, 4]));
+    let model = Divided::new(0.3).unwrap();
+    let c = cloud(300, [0.0; 3], size, 3e-4, 23);
+    let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None };
+    let (mut map, mut fresh) = (SphereCellMap::default(), SphereCellMap::default());
+    for mesh in [&a, &b] {
+        let loc = CellLocator::new(mesh);
+        let mut cells = vec![None; c.r.len()];
+        loc.locate_many(&c.x, &mut cells);
+        model.distribute(mesh, &loc, &sph, &cells, &mut map);
+        model.distribute_afresh(&loc, &sph, &cells, &mut fresh);
+        assert_eq!(model.reused_last_step(), 0);
+        for i in 0..c.r.len() {
+            assert_eq!(map.sphere(i), fresh.sphere(i), "sphere {i}");
+        }
+    }
+}
+
 /// Rows split between threads (three workers over 7000 spheres, uneven parts) give the map of
 /// one thread and of locating afresh, at the first step and when reusing at the next ones.
 #[test]
