@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! What tandem reads from a user's LIGGGHTS script before anything runs: the multi-sphere
-//! templates it defines (`fix ... particletemplate/multisphere`), and the order of the fixes
-//! that must come in a given order for the coupling to be right.
+//! templates it defines (`fix ... particletemplate/multisphere`), the order of the fixes
+//! that must come in a given order for the coupling to be right, and its `processors` grid.
 //!
 //! Only plain text is read: a line using LIGGGHTS variables (`${...}`, `v_`) where tandem needs a
 //! value is reported as not readable, never guessed.
@@ -125,6 +125,50 @@ pub fn check_fix_order(file: &Path, script: &str) -> Result<(), ScriptError> {
     Ok(())
 }
 
+/// Whether every `processors Px Py Pz` line of a script can be laid out on `ranks` ranks:
+/// numbers multiply to `ranks`, or, with `*` entries, divide it (LIGGGHTS fills the `*`s).
+pub fn grid_fits(script: &str, ranks: usize) -> Result<(), String> {
+    for (no, line) in script.lines().enumerate() {
+        let t: Vec<&str> = line.split('#').next().unwrap_or("").split_whitespace().collect();
+        if t.first() != Some(&"processors") {
+            continue;
+        }
+        let here = || format!("line {} '{}'", no + 1, line.trim());
+        if t.len() < 4 {
+            return Err(format!("{}: expected three grid entries", here()));
+        }
+        let mut product = 1usize;
+        let mut free = false;
+        for e in &t[1..4] {
+            match *e {
+                "*" => free = true,
+                n => match n.parse::<usize>() {
+                    Ok(v) if v > 0 => product *= v,
+                    _ => return Err(format!("{}: grid entry '{n}' is neither a positive number nor *", here())),
+                },
+            }
+        }
+        let fits = if free { ranks % product == 0 } else { product == ranks };
+        if !fits {
+            let want = if free { format!("whose numbers divide {ranks}") } else { format!("of {ranks} ranks, e.g. 'processors {ranks} 1 1' or '* * *'") };
+            return Err(format!("{} is a grid of {product}{} ranks; expected a grid {want}", here(), if free { " x *" } else { "" }));
+        }
+    }
+    Ok(())
+}
+
+/// The script's first `processors Px Py Pz` line: its 1-based number, its text, and the number
+/// of ranks it lays out (None when an entry is `*` or not a number: LIGGGHTS fills it in).
+pub fn processors_grid(script: &str) -> Option<(usize, String, Option<usize>)> {
+    script.lines().enumerate().find_map(|(no, line)| {
+        let t: Vec<&str> = line.split('#').next().unwrap_or("").split_whitespace().collect();
+        (t.first() == Some(&"processors") && t.len() >= 4).then(|| {
+            let product = t[1..4].iter().try_fold(1usize, |p, e| e.parse::<usize>().ok().filter(|&v| v > 0).map(|v| p * v));
+            (no + 1, line.trim().to_string(), product)
+        })
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -162,5 +206,25 @@ fix ms all multisphere
         assert_eq!(e, ScriptError::FixOrder { file: "in".into(), line: 3, fix: "cfd2".into(), ms_line: 1 });
         let implicit = "fix ms all multisphere\nfix cfd2 all couple/cfd/force/implicit\n";
         assert!(check_fix_order(Path::new("in"), implicit).is_err());
+    }
+
+    #[test]
+    fn grids_that_fit_and_grids_that_do_not() {
+        assert!(grid_fits("atom_style granular\n", 2).is_ok(), "no processors line: LIGGGHTS chooses");
+        assert!(grid_fits("processors 2 1 1\n", 2).is_ok());
+        assert!(grid_fits("processors * 1 1\n", 4).is_ok());
+        assert!(grid_fits("processors * * *\n", 3).is_ok());
+        let e = grid_fits("units si\nprocessors 2 2 1 # split x and y\n", 2).unwrap_err();
+        assert!(e.contains("line 2") && e.contains("grid of 4") && e.contains("2 ranks"), "{e}");
+        let e = grid_fits("processors * 3 1\n", 2).unwrap_err();
+        assert!(e.contains("divide 2"), "{e}");
+        assert!(grid_fits("processors 2 x 1\n", 2).unwrap_err().contains("'x'"));
+    }
+
+    #[test]
+    fn the_grid_a_script_lays_out() {
+        assert_eq!(processors_grid("units si\n"), None);
+        assert_eq!(processors_grid("units si\nprocessors 2 2 1 # x, y\n"), Some((2, "processors 2 2 1 # x, y".into(), Some(4))));
+        assert_eq!(processors_grid("processors * 1 1\n"), Some((1, "processors * 1 1".into(), None)));
     }
 }

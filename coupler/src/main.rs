@@ -38,6 +38,10 @@ enum Command {
         /// Where to write it (default: standard output).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// MPI ranks for each code: serial (default), case (CFDEM's decomposeParDict and
+        /// processors grid), or a number.
+        #[arg(long, default_value = "serial")]
+        ranks: tandem::cfdem::ImportRanks,
     },
     /// Check a case file without running anything.
     Check { case: PathBuf },
@@ -456,8 +460,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Command::ImportCfdem { dir, out } => {
-            let imp = tandem::cfdem::import(&dir)?;
+        Command::ImportCfdem { dir, out, ranks } => {
+            let imp = tandem::cfdem::import_with(&dir, ranks)?;
             let text = tandem::cfdem::to_toml(&imp)?;
             match out {
                 Some(p) => {

@@ -6,6 +6,7 @@
 //! cannot map, with file and line, before anything starts. The user's files are only read.
 
 mod commands;
+mod ranks;
 mod words;
 
 use crate::case::{
@@ -24,7 +25,7 @@ pub enum ImportError {
     NotCfdem(PathBuf),
     #[error("{}: {what}", path.display())]
     Missing { path: PathBuf, what: String },
-    #[error("the CFDEM case uses {} thing(s) tandem does not support:\n{}", .0.len(), .0.iter().map(|(o, w)| format!("  {o}: {w}")).collect::<Vec<_>>().join("\n"))]
+    #[error("the CFDEM case has {} thing(s) tandem cannot import (as asked):\n{}", .0.len(), .0.iter().map(|(o, w)| format!("  {o}: {w}")).collect::<Vec<_>>().join("\n"))]
     Unsupported(Vec<(Origin, String)>),
 }
 
@@ -114,7 +115,15 @@ fn restart_read_by(script: &Path, dem_dir: &Path) -> Option<PathBuf> {
     })
 }
 
+pub use ranks::ImportRanks;
+
+/// [`import_with`] serially (one rank for each code).
 pub fn import(dir: &Path) -> Result<Imported, ImportError> {
+    import_with(dir, ImportRanks::Serial)
+}
+
+/// The case file equivalent of the CFDEM case in `dir`, on the ranks `ranks` asks for.
+pub fn import_with(dir: &Path, ranks: ImportRanks) -> Result<Imported, ImportError> {
     if !is_cfdem_case(dir) {
         return Err(ImportError::NotCfdem(dir.into()));
     }
@@ -452,6 +461,7 @@ pub fn import(dir: &Path) -> Result<Imported, ImportError> {
         found.note(format!("not read, their models are not selected (CFDEM does not read them either): {list}"));
     }
 
+    let (fluid_ranks, dem_ranks) = ranks::choose(ranks, &cfd, &dem_script, &mut found);
     if !found.bad.is_empty() {
         return Err(ImportError::Unsupported(found.bad));
     }
@@ -469,8 +479,8 @@ pub fn import(dir: &Path) -> Result<Imported, ImportError> {
     let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "cfdem".into());
     let spec = CaseSpec {
         case: CaseMeta { name: name.clone(), description: format!("CFDEM case {} run unchanged", dir.display()) },
-        fluid: FluidSpec { case_dir: cfd.clone(), rho, dt: None, mesh_refinement: None, ranks: 1, hostfile: None },
-        dem: DemSpec { run_style, script: dem_script.clone(), max_spheres: 1 << 20, init_script, commands, resume_script: None, ranks: 1, hostfile: None },
+        fluid: FluidSpec { case_dir: cfd.clone(), rho, dt: None, mesh_refinement: None, ranks: fluid_ranks, hostfile: None },
+        dem: DemSpec { run_style, script: dem_script.clone(), max_spheres: 1 << 20, init_script, commands, resume_script: None, ranks: dem_ranks, hostfile: None },
         coupling: CouplingSpec {
             interval,
             end_time,

@@ -20,39 +20,7 @@ pub fn check(case: &Case) -> Result<(), CaseError> {
         return Ok(());
     }
     let text = std::fs::read_to_string(&case.dem_script).map_err(|e| invalid(format!("cannot read the DEM script {}: {e}", case.dem_script.display())))?;
-    grid_fits(&text, ranks).map_err(|w| invalid(format!("{ranks}, but {}: {w}", case.dem_script.display())))
-}
-
-/// Whether every `processors Px Py Pz` line of a script can be laid out on `ranks` ranks:
-/// numbers multiply to `ranks`, or, with `*` entries, divide it (LIGGGHTS fills the `*`s).
-pub fn grid_fits(script: &str, ranks: usize) -> Result<(), String> {
-    for (no, line) in script.lines().enumerate() {
-        let t: Vec<&str> = line.split('#').next().unwrap_or("").split_whitespace().collect();
-        if t.first() != Some(&"processors") {
-            continue;
-        }
-        let here = || format!("line {} '{}'", no + 1, line.trim());
-        if t.len() < 4 {
-            return Err(format!("{}: expected three grid entries", here()));
-        }
-        let mut product = 1usize;
-        let mut free = false;
-        for e in &t[1..4] {
-            match *e {
-                "*" => free = true,
-                n => match n.parse::<usize>() {
-                    Ok(v) if v > 0 => product *= v,
-                    _ => return Err(format!("{}: grid entry '{n}' is neither a positive number nor *", here())),
-                },
-            }
-        }
-        let fits = if free { ranks % product == 0 } else { product == ranks };
-        if !fits {
-            let want = if free { format!("whose numbers divide {ranks}") } else { format!("of {ranks} ranks, e.g. 'processors {ranks} 1 1' or '* * *'") };
-            return Err(format!("{} is a grid of {product}{} ranks; expected a grid {want}", here(), if free { " x *" } else { "" }));
-        }
-    }
-    Ok(())
+    crate::dem_script::grid_fits(&text, ranks).map_err(|w| invalid(format!("{ranks}, but {}: {w}", case.dem_script.display())))
 }
 
 /// mpirun, from $TANDEM_MPIRUN or PATH; missing: one error saying what to install.
@@ -77,22 +45,4 @@ pub fn mpirun_args(ranks: usize, scratch: &Path, bridge: &Path, bridge_args: &[O
     a.push(bridge.into());
     a.extend(bridge_args.iter().cloned());
     a
-}
-
-#[cfg(test)]
-mod tests {
-    use super::grid_fits;
-
-    #[test]
-    fn grids_that_fit_and_grids_that_do_not() {
-        assert!(grid_fits("atom_style granular\n", 2).is_ok(), "no processors line: LIGGGHTS chooses");
-        assert!(grid_fits("processors 2 1 1\n", 2).is_ok());
-        assert!(grid_fits("processors * 1 1\n", 4).is_ok());
-        assert!(grid_fits("processors * * *\n", 3).is_ok());
-        let e = grid_fits("units si\nprocessors 2 2 1 # split x and y\n", 2).unwrap_err();
-        assert!(e.contains("line 2") && e.contains("grid of 4") && e.contains("2 ranks"), "{e}");
-        let e = grid_fits("processors * 3 1\n", 2).unwrap_err();
-        assert!(e.contains("divide 2"), "{e}");
-        assert!(grid_fits("processors 2 x 1\n", 2).unwrap_err().contains("'x'"));
-    }
 }
