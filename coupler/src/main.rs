@@ -97,6 +97,10 @@ enum Command {
         /// Output directory (default: runs/spout-bed-<date>-<time>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Average the snapshots up to this time (s) only: runs of different lengths compared
+        /// over the same window (default: each run up to its last snapshot).
+        #[arg(long)]
+        until: Option<f64>,
     },
     /// Compare two runs: tandem run directories or native CFDEM output folders. Prints a table,
     /// writes compare.csv and plots/*.svg; exit status 2 when a --tol is exceeded.
@@ -418,7 +422,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Command::SpoutBed { run_dirs, case, out } => {
+        Command::SpoutBed { run_dirs, case, out, until } => {
             if run_dirs.is_empty() {
                 anyhow::bail!("give one or more run directories");
             }
@@ -432,7 +436,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             for d in &run_dirs {
                 warn_unfinished(d);
             }
-            let rows = tandem::tutorials::spout_bed_runs::read_variants(&run_dirs, params.as_ref())?;
+            let rows = tandem::tutorials::spout_bed_runs::read_variants(&run_dirs, params.as_ref(), until)?;
             let out = out.unwrap_or_else(|| default_out_dir("spout-bed"));
             tandem::tutorials::spout_bed_runs::write_all(&out, &rows)?;
             print!("{}", tandem::tutorials::spout_bed_runs::table(&rows));

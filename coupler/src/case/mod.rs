@@ -176,6 +176,11 @@ impl Case {
                 format!("expected a time in s in [0, coupling.end_time = {}), got {}", self.spec.coupling.end_time, c.average_from),
             ));
         }
+        if let Some(u) = c.average_until {
+            if !(u > c.average_from) {
+                return Err(self.invalid("check.average_until", format!("expected a time in s after check.average_from = {}, got {u}", c.average_from)));
+            }
+        }
         Ok(())
     }
 }

@@ -62,6 +62,10 @@ pub struct SpoutBedCheck {
     pub bins: usize,
     /// Snapshots before this time (s) are start-up and left out of the average.
     pub average_from: f64,
+    /// Snapshots after this time (s) are left out too (runs compared over the same window);
+    /// default: up to the last.
+    #[serde(default)]
+    pub average_until: Option<f64>,
     /// The spout's inlet velocity, m/s: no particle may be faster.
     pub jet_speed: f64,
     /// The measured peak of the averaged profile, m/s: a row within 15 % when given.

@@ -137,14 +137,14 @@ fn pixel_for(s: &Snapshot, path: &Path) -> Result<f64, CheckError> {
     Ok(r / 3.0)
 }
 
-/// The averaged profile and particle distribution of a run from its snapshots at t >=
-/// `c.average_from` (one pass over the files).
+/// The averaged profile and particle distribution of a run from its snapshots at
+/// `c.average_from` <= t <= `c.average_until` (one pass over the files).
 pub fn averaged(run_dir: &Path, lo: [f64; 3], hi: [f64; 3], c: &SpoutBedCheck) -> Result<(Profile, MeanImage), CheckError> {
     let mut acc = ProfileSum::new((lo[0], hi[0]), c.bins, c.height, c.band);
     let mut image: Option<OccupancySum> = None;
     for f in particle_files(run_dir)? {
         let s = read_snapshot(&f)?;
-        if s.time >= c.average_from - 1e-9 {
+        if s.time >= c.average_from - 1e-9 && c.average_until.is_none_or(|u| s.time <= u + 1e-9) {
             acc.add(s.time, &s.x, &s.v);
             if image.is_none() {
                 image = Some(OccupancySum::new((lo[0], hi[0]), picture_z_range(lo, hi), pixel_for(&s, &f)?));
@@ -392,6 +392,25 @@ mod tests {
         assert_eq!((p.snapshots, p.t0, p.t1), (2, 1.0, 1.5));
         let (x, v) = p.peak().unwrap();
         assert!((x - 0.025).abs() < 1e-12 && v == 2.0, "{p:?}");
+    }
+
+    /// Snapshots at 0.5, 1.0, 1.5 and 2.0 s, one sphere in the slab rising at t m/s: averaged from
+    /// 1.0 s, to the end or to 1.5 s (both ends included).
+    #[test]
+    fn the_average_takes_the_snapshots_of_its_window() {
+        let dir = std::env::temp_dir().join(format!("tandem-spout-window-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("particles")).unwrap();
+        for (k, t) in [0.5, 1.0, 1.5, 2.0].into_iter().enumerate() {
+            let f = crate::output::ParticleFields { id: &[1], radius: &[0.001], x: &[[0.01, 0.0, 0.05]], v: &[[0.0, 0.0, t]], force: &[[0.0; 3]] };
+            crate::output::write_particles_vtk(&dir.join(format!("particles/particles_{k:06}.vtk")), t, &f).unwrap();
+        }
+        let mut c = SpoutBedCheck { height: 0.05, band: 0.01, bins: 1, average_from: 1.0, average_until: None, jet_speed: 10.0, measured_peak: None, seed_peak: None, snapshots: vec![] };
+        let (p, _) = averaged(&dir, [0.0; 3], [0.1, 0.02, 0.5], &c).unwrap();
+        assert_eq!((p.snapshots, p.t0, p.t1, p.vz[0]), (3, 1.0, 2.0, 1.5));
+        c.average_until = Some(1.5);
+        let (p, _) = averaged(&dir, [0.0; 3], [0.1, 0.02, 0.5], &c).unwrap();
+        assert_eq!((p.snapshots, p.t0, p.t1, p.vz[0]), (2, 1.0, 1.5, 1.25));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -80,7 +80,7 @@ fn times(dir: &Path, simulated: f64, wall: WallTimes, point: Option<&ResumePoint
 
 /// Reads each run directory and averages its profile (`params`: for runs without a spout_bed
 /// `[check]` of their own).
-pub fn read_variants(run_dirs: &[PathBuf], params: Option<&SpoutBedCheck>) -> Result<Vec<VariantRow>, CheckError> {
+pub fn read_variants(run_dirs: &[PathBuf], params: Option<&SpoutBedCheck>, until: Option<f64>) -> Result<Vec<VariantRow>, CheckError> {
     let mut rows = Vec::new();
     for dir in run_dirs {
         let report = RunReport::read(dir).map_err(|e| data(&dir.join("run.json"), e.to_string()))?;
@@ -88,9 +88,10 @@ pub fn read_variants(run_dirs: &[PathBuf], params: Option<&SpoutBedCheck>) -> Re
         // infinite coupling.ksl_limit, the default, is written as null)
         let check: Option<CheckSpec> = serde_json::from_value(report.spec["check"].clone()).map_err(|e| data(&dir.join("run.json"), format!("key 'spec.check': {e}")))?;
         let own = spout_check(check.as_ref());
-        let c = own.clone().or_else(|| params.cloned()).ok_or_else(|| {
+        let mut c = own.clone().or_else(|| params.cloned()).ok_or_else(|| {
             data(&dir.join("run.json"), "the run's case has no [check] kind = \"spout_bed\": give its parameters with --case FILE")
         })?;
+        c.average_until = until.or(c.average_until);
         let (lo, hi) = mesh_bounds(&dir.join("CFD"))?;
         let (profile, image) = averaged(dir, lo, hi, &c)?;
         let (simulated, wall, wall_note) = times(dir, report.simulated_time, report.wall_seconds, report.resume_point.as_ref())?;
