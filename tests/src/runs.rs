@@ -178,3 +178,16 @@ pub fn series(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 pub fn column(header: &[String], name: &str) -> usize {
     header.iter().position(|h| h.starts_with(name)).unwrap_or_else(|| panic!("no column {name} in {header:?}"))
 }
+
+/// The scale of column `c`: the largest magnitude of its quantity over the run (for a vector
+/// component, of the whole vector: a component that stays near zero is judged against the
+/// quantity, not against its own noise).
+pub fn quantity_scale(header: &[String], rows: &[Vec<f64>], c: &str) -> f64 {
+    let name = c.split(' ').next().unwrap_or(c);
+    let base = name.strip_suffix("_x").or(name.strip_suffix("_y")).or(name.strip_suffix("_z"));
+    let cols: Vec<usize> = match base {
+        Some(b) => ["_x", "_y", "_z"].iter().map(|s| column(header, &format!("{b}{s} "))).collect(),
+        None => vec![column(header, c)],
+    };
+    rows.iter().map(|r| cols.iter().map(|&i| r[i] * r[i]).sum::<f64>().sqrt()).fold(0.0, f64::max)
+}

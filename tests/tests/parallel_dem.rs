@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! LIGGGHTS on two MPI ranks (`dem.ranks = 2`, the script's `processors 1 2 1`) on the real
 //! codes: the same coupled result as the serial run while spheres migrate between the ranks,
-//! and for a clump whose spheres sit on both ranks; a grid that does not fit the ranks and a
+//! and for a clump whose spheres sit on both ranks (also with OpenFOAM on two ranks); a grid that does not fit the ranks and a
 //! missing mpirun refused before the run; a rank that dies ends the run within seconds naming the rank, and leaves no process
 //! and no segment behind.
 
@@ -42,8 +42,13 @@ fn run_ok(case: &Path) -> PathBuf {
 /// Every series column of the 2-rank run within `rel` of the column's largest magnitude in the
 /// serial run, row by row.
 fn assert_columns_agree(header: &[String], serial: &[Vec<f64>], two: &[Vec<f64>], rel: f64) {
+    assert_agree_by(header, serial, two, rel, |_, c| serial.iter().map(|r| r[c].abs()).fold(0.0, f64::max));
+}
+
+/// As [`assert_columns_agree`], each column within `rel` of `scale(name, column)`.
+fn assert_agree_by(header: &[String], serial: &[Vec<f64>], two: &[Vec<f64>], rel: f64, scale: impl Fn(&str, usize) -> f64) {
     for (c, name) in header.iter().enumerate() {
-        let scale = serial.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+        let scale = scale(name, c);
         for (k, (a, b)) in serial.iter().zip(two).enumerate() {
             assert!((a[c] - b[c]).abs() <= rel * scale, "{name}, row {k}: serial {} vs 2 ranks {}", a[c], b[c]);
         }
@@ -99,8 +104,16 @@ fn a_missing_mpirun_is_refused_before_the_run() {
 /// serially (its centre within 1 mm of the split: LIGGGHTS places the centre in the insertion
 /// box, narrowed here) and writes a restart that the coupled script reads.
 fn settling_cylinder(test: &str, ranks: usize) -> PathBuf {
+    settling_cylinder_on(test, ranks, 1)
+}
+
+/// As [`settling_cylinder`], with OpenFOAM on `fluid_ranks` ranks (decomposed by tandem along
+/// y, the fall's axis); every linear solver at SOLVER_TOL, so that runs on other fluid ranks
+/// differ by no more than the solvers' stopping error.
+fn settling_cylinder_on(test: &str, ranks: usize, fluid_ranks: usize) -> PathBuf {
     let dem = if ranks == 1 { "script = \"DEM/in.coupled\"\ninit_script = \"DEM/in.init\"".to_string() } else { format!("script = \"DEM/in.coupled\"\ninit_script = \"DEM/in.init\"\nranks = {ranks}") };
-    let case = tutorial_copy(test, "clumpSettling", "cylinder.toml", &[("end_time = 0.6", "end_time = 0.1"), ("script = \"DEM/in.cylinder\"", &dem), ("particle_vtk_every = 100", "particle_vtk_every = 10")]);
+    let fluid = format!("rho = 1000.0\nranks = {fluid_ranks}");
+    let case = tutorial_copy(test, "clumpSettling", "cylinder.toml", &[("end_time = 0.6", "end_time = 0.1"), ("script = \"DEM/in.cylinder\"", &dem), ("particle_vtk_every = 100", "particle_vtk_every = 10"), ("rho = 1000.0", &fluid)]);
     let text = std::fs::read_to_string(&case).unwrap();
     std::fs::write(&case, &text[..text.find("[check]").unwrap()]).unwrap();
     let dem_dir = case.parent().unwrap().join("DEM");
@@ -124,7 +137,27 @@ fn settling_cylinder(test: &str, ranks: usize) -> PathBuf {
     ]
     .join("\n");
     std::fs::write(dem_dir.join("in.coupled"), coupled + "\n").unwrap();
+    tight_solvers(case.parent().unwrap());
     case
+}
+
+/// Linear-solver tolerance of runs compared with a decomposed fluid (tests/tests/parallel_fluid.rs
+/// says why and measures the bound: the solvers' stopping error, 1e6 x the tolerance).
+const SOLVER_TOL: f64 = 1e-12;
+
+/// Every solver of the case's fvSolution stops at SOLVER_TOL, relTol 0.
+fn tight_solvers(case_dir: &Path) {
+    let path = case_dir.join("CFD/system/fvSolution");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let out: Vec<String> = text
+        .lines()
+        .map(|l| match l.split_whitespace().next() {
+            Some("tolerance") => format!("        tolerance       {SOLVER_TOL:e};"),
+            Some("relTol") => "        relTol          0;".to_string(),
+            _ => l.to_string(),
+        })
+        .collect();
+    std::fs::write(&path, out.join("\n") + "\n").unwrap();
 }
 
 /// z of every sphere in a particle VTK file of a run.
@@ -164,6 +197,28 @@ fn a_clump_split_across_two_ranks_settles_as_in_the_serial_run() {
     // is that with a margin of ~10^4, and far below any physical difference (a force written
     // to the wrong sphere or lost on one rank changes v_y by percents).
     assert_columns_agree(&h1, &r1, &r2, 1e-9);
+}
+
+/// The split clump with OpenFOAM decomposed as well (dem.ranks = fluid.ranks = 2): the
+/// coupler maps the fluid ranks' cells and joins the DEM ranks' spheres and clump rows at once,
+/// and the fall is the serial one within the decomposed solvers' stopping error (the bound of
+/// tests/tests/parallel_fluid.rs: 1e6 x the solver tolerance of each column's scale).
+#[test]
+fn a_split_clump_in_a_decomposed_fluid_settles_as_in_the_serial_run() {
+    let serial = run_ok(&settling_cylinder_on("par-clump-fluid-serial", 1, 1));
+    let both = run_ok(&settling_cylinder_on("par-clump-fluid-both", 2, 2));
+    let screen = std::fs::read_to_string(both.join("log.liggghts-screen")).unwrap();
+    assert!(screen.contains("1 by 1 by 2 MPI processor grid"), "LIGGGHTS did not run on 2 ranks:\n{screen}");
+    let log = std::fs::read_to_string(both.join("log.tandemPisoFoam")).unwrap();
+    assert!(log.contains("nProcs : 2"), "OpenFOAM did not run on 2 ranks:\n{log}");
+    let (h1, r1) = series(&serial);
+    let (h2, r2) = series(&both);
+    assert_eq!(h1, h2);
+    assert_eq!((r1.len(), r2.len()), (100, 100));
+    let vy = column(&h1, "v_mean_y");
+    assert!(r2[r2.len() - 1][vy] < -0.05, "the clump did not fall: v_y = {}", r2[r2.len() - 1][vy]);
+    // A vector's components are judged against the vector (v_x stays at round-off, ~1e-20 m/s).
+    assert_agree_by(&h1, &r1, &r2, 1e6 * SOLVER_TOL, |name, _| quantity_scale(&h1, &r1, name));
 }
 
 /// Pid of the bridge process of MPI rank `rank` in the run in `out` (both ranks have the same

@@ -95,19 +95,6 @@ fn run_ok(case: &Path) -> PathBuf {
     out
 }
 
-/// The scale of column `c`: the largest magnitude of its quantity over the run (for a vector
-/// component, of the whole vector: a component that stays near zero is judged against the
-/// quantity, not against its own noise).
-fn scale(header: &[String], rows: &[Vec<f64>], c: &str) -> f64 {
-    let name = c.split(' ').next().unwrap_or(c);
-    let base = name.strip_suffix("_x").or(name.strip_suffix("_y")).or(name.strip_suffix("_z"));
-    let cols: Vec<usize> = match base {
-        Some(b) => ["_x", "_y", "_z"].iter().map(|s| column(header, &format!("{b}{s} "))).collect(),
-        None => vec![column(header, c)],
-    };
-    rows.iter().map(|r| cols.iter().map(|&i| r[i] * r[i]).sum::<f64>().sqrt()).fold(0.0, f64::max)
-}
-
 fn assert_series_agree(serial: &Path, parallel: &Path, rows: usize) {
     let (h1, r1) = series(serial);
     let (h2, r2) = series(parallel);
@@ -115,7 +102,7 @@ fn assert_series_agree(serial: &Path, parallel: &Path, rows: usize) {
     assert_eq!(r1.len(), rows);
     assert_eq!(r2.len(), rows);
     for (c, name) in h1.iter().enumerate() {
-        let s = scale(&h1, &r1, name);
+        let s = quantity_scale(&h1, &r1, name);
         for (k, (a, b)) in r1.iter().zip(&r2).enumerate() {
             assert!((a[c] - b[c]).abs() <= BOUND * s, "{name}, row {k}: serial {:e} vs decomposed {:e} (scale {s:e}, bound {BOUND:e} of it)", a[c], b[c]);
         }
