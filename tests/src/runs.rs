@@ -191,3 +191,20 @@ pub fn quantity_scale(header: &[String], rows: &[Vec<f64>], c: &str) -> f64 {
     };
     rows.iter().map(|r| cols.iter().map(|&i| r[i] * r[i]).sum::<f64>().sqrt()).fold(0.0, f64::max)
 }
+
+/// Every linear solver of the case's CFD/system/fvSolution stops at `tolerance`, relTol 0 (also
+/// the pressure's intermediate PISO correctors: a relTol would stop those at a relative, not an
+/// absolute, level): runs on other fluid ranks then differ by the solvers' stopping error only.
+pub fn tight_solvers(case_dir: &Path, tolerance: f64) {
+    let path = case_dir.join("CFD/system/fvSolution");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let out: Vec<String> = text
+        .lines()
+        .map(|l| match l.split_whitespace().next() {
+            Some("tolerance") => format!("        tolerance       {tolerance:e};"),
+            Some("relTol") => "        relTol          0;".to_string(),
+            _ => l.to_string(),
+        })
+        .collect();
+    std::fs::write(&path, out.join("\n") + "\n").unwrap();
+}

@@ -137,28 +137,13 @@ fn settling_cylinder_on(test: &str, ranks: usize, fluid_ranks: usize) -> PathBuf
     ]
     .join("\n");
     std::fs::write(dem_dir.join("in.coupled"), coupled + "\n").unwrap();
-    tight_solvers(case.parent().unwrap());
+    tight_solvers(case.parent().unwrap(), SOLVER_TOL);
     case
 }
 
 /// Linear-solver tolerance of runs compared with a decomposed fluid (tests/tests/parallel_fluid.rs
 /// says why and measures the bound: the solvers' stopping error, 1e6 x the tolerance).
 const SOLVER_TOL: f64 = 1e-12;
-
-/// Every solver of the case's fvSolution stops at SOLVER_TOL, relTol 0.
-fn tight_solvers(case_dir: &Path) {
-    let path = case_dir.join("CFD/system/fvSolution");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let out: Vec<String> = text
-        .lines()
-        .map(|l| match l.split_whitespace().next() {
-            Some("tolerance") => format!("        tolerance       {SOLVER_TOL:e};"),
-            Some("relTol") => "        relTol          0;".to_string(),
-            _ => l.to_string(),
-        })
-        .collect();
-    std::fs::write(&path, out.join("\n") + "\n").unwrap();
-}
 
 /// z of every sphere in a particle VTK file of a run.
 fn sphere_z(vtk: &Path) -> Vec<f64> {

@@ -30,22 +30,6 @@ const SOLVER_TOL: f64 = 1e-12;
 /// Measured (rel. difference / tolerance) <= 3e4 on the packed bed; 30x headroom.
 const BOUND: f64 = 1e6 * SOLVER_TOL;
 
-/// Every solver of the case's fvSolution stops at SOLVER_TOL, relTol 0 (also the pressure's
-/// intermediate PISO correctors: a relTol would stop those at a relative, not an absolute, level).
-fn tight_solvers(case_dir: &Path) {
-    let path = case_dir.join("CFD/system/fvSolution");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let out: Vec<String> = text
-        .lines()
-        .map(|l| match l.split_whitespace().next() {
-            Some("tolerance") => format!("        tolerance       {SOLVER_TOL:e};"),
-            Some("relTol") => "        relTol          0;".to_string(),
-            _ => l.to_string(),
-        })
-        .collect();
-    std::fs::write(&path, out.join("\n") + "\n").unwrap();
-}
-
 /// `case_file` without its [check] (these runs are cut short; the tutorial's check is not theirs).
 fn without_check(case_file: &Path) {
     let text = std::fs::read_to_string(case_file).unwrap();
@@ -60,7 +44,7 @@ fn packed_bed(test: &str, fluid_ranks: usize) -> PathBuf {
     let edits: Vec<(&str, &str)> = if fluid_ranks == 1 { vec![("end_time = 0.1\n", "end_time = 0.01\n")] } else { vec![("end_time = 0.1\n", "end_time = 0.01\n"), ("rho = 10.0", &ranks)] };
     let case = tutorial_copy(test, "packedBed", "ci.toml", &edits);
     without_check(&case);
-    tight_solvers(case.parent().unwrap());
+    tight_solvers(case.parent().unwrap(), SOLVER_TOL);
     case
 }
 
@@ -84,7 +68,7 @@ create_atoms    1 single 0.0535 0.0240 0.0535 units box";
             ("atom_style      granular", &grid),
         ],
     );
-    tight_solvers(case.parent().unwrap());
+    tight_solvers(case.parent().unwrap(), SOLVER_TOL);
     case
 }
 
