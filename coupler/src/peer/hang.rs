@@ -2,7 +2,8 @@
 //! How long a peer may stay silent before it is declared hung. Start-up (the script's own setup,
 //! the solver's initialisation, and the first step, which builds what the codes initialise
 //! lazily) has its own limit; after that the limit follows the peer's own pace: ten times its
-//! slowest step so far, never under five seconds, unless the case fixes a limit.
+//! slowest step so far, never under five seconds (more when the run has more busy processes
+//! than the machine has cores: see [`floor_for`]), unless the case fixes a limit.
 
 use std::time::Duration;
 
@@ -11,19 +12,33 @@ pub const ADAPTIVE_FLOOR: Duration = Duration::from_secs(5);
 /// The adaptive limit in units of the slowest step seen so far.
 pub const ADAPTIVE_FACTOR: u32 = 10;
 
+/// The adaptive floor for a run of `processes` processes busy at once (the ranks of the code
+/// that runs, or of both codes in the concurrent scheme) on `cores` cores: ADAPTIVE_FLOOR
+/// stretched by the oversubscription. An oversubscribed rank waits its turn on a core while its
+/// neighbour ranks run, so its silences grow with the share it gets (a CFDEM tutorial's 4 ranks
+/// per code on 2 cores: 10 s). A rank that dies is seen at once whatever the floor (its exit).
+pub fn floor_for(processes: usize, cores: usize) -> Duration {
+    ADAPTIVE_FLOOR.mul_f64((processes as f64 / cores.max(1) as f64).max(1.0))
+}
+
 #[derive(Debug, Clone)]
 pub enum HangPolicy {
     /// The case's `coupling.timeout_s`: the same limit for every reply after start-up.
     Fixed(Duration),
-    /// max(ADAPTIVE_FLOOR, ADAPTIVE_FACTOR x the slowest step seen); `startup` until a step was seen.
-    Adaptive { startup: Duration, slowest: Option<Duration> },
+    /// max(floor, ADAPTIVE_FACTOR x the slowest step seen); `startup` until a step was seen.
+    Adaptive { startup: Duration, slowest: Option<Duration>, floor: Duration },
 }
 
 impl HangPolicy {
     pub fn new(fixed: Option<f64>, startup: Duration) -> HangPolicy {
+        Self::with_floor(fixed, startup, ADAPTIVE_FLOOR)
+    }
+
+    /// As [`new`](Self::new), the adaptive limit never under `floor` ([`floor_for`]).
+    pub fn with_floor(fixed: Option<f64>, startup: Duration, floor: Duration) -> HangPolicy {
         match fixed {
             Some(s) => HangPolicy::Fixed(Duration::from_secs_f64(s)),
-            None => HangPolicy::Adaptive { startup, slowest: None },
+            None => HangPolicy::Adaptive { startup, slowest: None, floor },
         }
     }
 
@@ -31,8 +46,8 @@ impl HangPolicy {
     pub fn limit(&self) -> Duration {
         match self {
             HangPolicy::Fixed(d) => *d,
-            HangPolicy::Adaptive { startup, slowest: None } => *startup,
-            HangPolicy::Adaptive { slowest: Some(s), .. } => (*s * ADAPTIVE_FACTOR).max(ADAPTIVE_FLOOR),
+            HangPolicy::Adaptive { startup, slowest: None, .. } => *startup,
+            HangPolicy::Adaptive { slowest: Some(s), floor, .. } => (*s * ADAPTIVE_FACTOR).max(*floor),
         }
     }
 
@@ -51,10 +66,11 @@ impl HangPolicy {
             HangPolicy::Adaptive { slowest: None, .. } => {
                 "\n  (no step had completed yet: the limit was coupling.startup_timeout_s)".into()
             }
-            HangPolicy::Adaptive { slowest: Some(s), .. } => format!(
-                "\n  (limit: {ADAPTIVE_FACTOR} x its slowest step so far ({:.3} s), at least {} s; set coupling.timeout_s for a fixed limit)",
+            HangPolicy::Adaptive { slowest: Some(s), floor, .. } => format!(
+                "\n  (limit: {ADAPTIVE_FACTOR} x its slowest step so far ({:.3} s), at least {:.1} s{}; set coupling.timeout_s for a fixed limit)",
                 s.as_secs_f64(),
-                ADAPTIVE_FLOOR.as_secs()
+                floor.as_secs_f64(),
+                if *floor > ADAPTIVE_FLOOR { ", stretched for more busy processes than cores" } else { "" }
             ),
         }
     }
@@ -77,5 +93,19 @@ mod tests {
         f.record_step(Duration::from_secs(1));
         assert_eq!(f.limit(), Duration::from_secs(2));
         assert!(f.explain().is_empty());
+    }
+
+    #[test]
+    fn the_floor_stretches_with_the_oversubscription_only() {
+        assert_eq!(floor_for(3, 4), ADAPTIVE_FLOOR, "fewer processes than cores");
+        assert_eq!(floor_for(2, 2), ADAPTIVE_FLOOR);
+        assert_eq!(floor_for(3, 2), Duration::from_millis(7500));
+        assert_eq!(floor_for(8, 2), Duration::from_secs(20), "4 + 4 ranks at once (concurrent) on 2 cores");
+        let mut h = HangPolicy::with_floor(None, Duration::from_secs(600), floor_for(9, 2));
+        h.record_step(Duration::from_millis(20));
+        assert_eq!(h.limit(), Duration::from_millis(22500));
+        assert!(h.explain().contains("at least 22.5 s, stretched"), "{}", h.explain());
+        h.record_step(Duration::from_secs(3));
+        assert_eq!(h.limit(), Duration::from_secs(30), "10 x the slowest step when that is longer");
     }
 }

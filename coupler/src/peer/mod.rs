@@ -10,7 +10,7 @@ mod ranks;
 mod shm_names;
 
 pub use error::PeerError;
-pub use hang::HangPolicy;
+pub use hang::{floor_for as hang_floor_for, HangPolicy};
 pub(crate) use error::log_tail as log_tail_of;
 pub use process::{Peer, PeerSpec, Rendezvous};
 pub use ranks::Ranks;

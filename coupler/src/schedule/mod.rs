@@ -237,7 +237,14 @@ fn drive(
     let interrupt = opts.interrupt;
     let spec = &case.spec;
     let startup = Duration::from_secs_f64(spec.coupling.startup_timeout_s);
-    let hang = HangPolicy::new(spec.coupling.timeout_s, startup);
+    // Busy at once: one code's ranks in the sequential scheme (the codes and the coupler take
+    // turns), both codes' in the concurrent one.
+    let busy = match spec.coupling.scheme {
+        crate::case::Scheme::Sequential => spec.dem.ranks.max(spec.fluid.ranks),
+        crate::case::Scheme::Concurrent => spec.dem.ranks + spec.fluid.ranks,
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let hang = HangPolicy::with_floor(spec.coupling.timeout_s, startup, crate::peer::hang_floor_for(busy, cores));
 
     if resume.is_none() {
         report.translations = crate::rundir::align_control_dict(&dir.fluid, spec.fluid.dt, spec.coupling.end_time)?;
