@@ -109,14 +109,27 @@ pub fn read_variants(run_dirs: &[PathBuf], params: Option<&SpoutBedCheck>, until
             height: c.height,
         });
     }
-    // the same case run twice: tell the lines apart by their directories
-    for i in 0..rows.len() {
-        if rows.iter().filter(|r| r.label == rows[i].label).count() > 1 {
-            let name = rows[i].run_dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            rows[i].label = format!("{} ({name})", rows[i].label);
-        }
+    let labels = distinct_labels(&rows.iter().map(|r| (r.label.clone(), r.run_dir.clone())).collect::<Vec<_>>());
+    for (r, l) in rows.iter_mut().zip(labels) {
+        r.label = l;
     }
     Ok(rows)
+}
+
+/// The runs' labels, with the directory's name added to every label that more than one run
+/// has (the same case run twice or more: decided before any label changes, so that the last of
+/// three is not left bare once the others are renamed).
+fn distinct_labels(runs: &[(String, PathBuf)]) -> Vec<String> {
+    runs.iter()
+        .map(|(label, dir)| {
+            if runs.iter().filter(|(l, _)| l == label).count() > 1 {
+                let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                format!("{label} ({name})")
+            } else {
+                label.clone()
+            }
+        })
+        .collect()
 }
 
 /// profiles.csv: x, then per run its mean v_z and samples per bin (the runs' bins must agree).
@@ -245,6 +258,12 @@ pub fn write_all(out: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn runs_of_the_same_case_are_told_apart_by_their_directories() {
+        let runs: Vec<(String, PathBuf)> = [("bed", "runs/x5"), ("bed", "runs/x9"), ("other", "runs/o"), ("bed", "runs/x18")].iter().map(|(l, d)| (l.to_string(), PathBuf::from(d))).collect();
+        assert_eq!(distinct_labels(&runs), ["bed (x5)", "bed (x9)", "other", "bed (x18)"]);
+    }
 
     #[test]
     fn a_killed_run_takes_the_wall_times_and_the_time_of_its_last_resume_point() {
