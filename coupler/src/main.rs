@@ -25,6 +25,10 @@ enum Command {
         /// Continue the stopped or killed run in this run directory from its latest resume state.
         #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "out"])]
         resume: Option<PathBuf>,
+        /// With --resume: run on to this simulated time, s, instead of the case's end time (a
+        /// completed run is extended from its last state).
+        #[arg(long, value_name = "T", requires = "resume")]
+        until: Option<f64>,
         /// Run directory (default: runs/<case name>-<date>-<time> in the current directory).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -476,7 +480,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Command::Run { case, resume, out, plain } => {
+        Command::Run { case, resume, until, out, plain } => {
             install_signal_handlers();
             let mut progress = tandem::progress::Progress::new(plain);
             if let Some(run_dir) = resume {
@@ -484,7 +488,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     println!("tandem: {how}");
                 }
                 let opts = RunOptions::new(run_dir.clone(), Some(&INTERRUPTED));
-                let result = schedule::resume_run(&opts, |s: &StepInfo| progress.update(s));
+                let result = schedule::resume_run(&opts, until, |s: &StepInfo| progress.update(s));
                 progress.finish();
                 let outcome = result?;
                 if let Some(r) = outcome.report.resumed.last() {

@@ -4,6 +4,9 @@
 //! so nothing gets to write "failed"), reported as "ended without finishing" by `tandem compare`
 //! and `tandem run --resume`, resumed, and compared with the same case run without interruption.
 //!
+//! A run that completed is extended the same way (`--resume RUN --until T`) and must equal the
+//! run made that long from the start.
+//!
 //! Tolerance: none. The resumed run must match bit for bit: series.csv (10 significant digits)
 //! byte for byte, every particle VTK file's positions, velocities and fluid forces (shortest
 //! round-trip decimals) byte for byte, the final fluid fields byte for byte. The one difference
@@ -80,7 +83,38 @@ fn a_killed_run_is_reported_and_resumes_bit_for_bit() {
         assert!(read(&whole) == read(&cut), "CFD/0.15/{field} differs");
     }
 
-    // A completed run has nothing to resume.
+    // A completed run has nothing to resume...
     let (o, t) = run(&["run", "--resume", whole.to_str().unwrap()]);
-    assert!(!o.status.success() && t.contains("nothing to resume"), "{t}");
+    assert!(!o.status.success() && t.contains("nothing to resume") && t.contains("--until"), "{t}");
+
+    // ... unless it is asked to run on: the same case run to 0.10 s and extended to 0.15 s is the
+    // uninterrupted run, bit for bit.
+    let short_case = case.with_file_name("short.toml");
+    let text = std::fs::read_to_string(&case).unwrap();
+    assert!(text.contains("end_time = 0.15"));
+    std::fs::write(&short_case, text.replace("end_time = 0.15", "end_time = 0.1")).unwrap();
+    let short = root.join("short");
+    let (o, t) = run(&["run", short_case.to_str().unwrap(), "--out", short.to_str().unwrap(), "--plain"]);
+    assert!(o.status.success(), "{t}");
+    assert_eq!(report(&short)["resume_point"]["coupling_steps"], 100, "a completed run keeps the state of its last write");
+    for (until, says) in [("0.1", "expected a later time"), ("0.1505", "not a whole number of coupling steps")] {
+        let (o, t) = run(&["run", "--resume", short.to_str().unwrap(), "--until", until]);
+        assert!(!o.status.success() && t.contains(says), "--until {until}: {t}");
+    }
+    assert_eq!(report(&short)["status"], "completed", "a refused --until leaves the run as it was");
+    let (o, t) = run(&["run", "--resume", short.to_str().unwrap(), "--until", "0.15", "--plain"]);
+    assert!(o.status.success(), "extending failed:\n{t}");
+    assert!(t.contains("resumed from t = 0.1 s"), "{t}");
+    let r = report(&short);
+    assert_eq!(r["status"], "completed");
+    assert_eq!(r["coupling_steps"], 150);
+    assert_eq!(series(&whole), series(&short), "series.csv of the extended run differs");
+    assert_eq!(names(&whole), names(&short));
+    for n in names(&whole) {
+        assert_eq!(vtk_data(&whole.join("particles").join(&n)), vtk_data(&short.join("particles").join(&n)), "extended: particles/{n} differs");
+    }
+    for field in ["U", "p", "phi", "voidfraction"] {
+        let read = |d: &std::path::Path| std::fs::read(d.join("CFD/0.15").join(field)).unwrap();
+        assert!(read(&whole) == read(&short), "extended: CFD/0.15/{field} differs");
+    }
 }

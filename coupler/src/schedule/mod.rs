@@ -146,8 +146,9 @@ pub fn run_case(case: &Case, opts: &RunOptions, mut on_step: impl FnMut(&StepInf
 
 /// Continues a stopped or killed run from its latest resume state (`tandem run --resume`), in
 /// its own run directory `opts.out_dir`.
-pub fn resume_run(opts: &RunOptions, mut on_step: impl FnMut(&StepInfo)) -> Result<RunOutcome, RunError> {
-    let r = resume::prepare(&opts.out_dir)?;
+/// `until`: run on to this time instead of the case's end time (a completed run is extended).
+pub fn resume_run(opts: &RunOptions, until: Option<f64>, mut on_step: impl FnMut(&StepInfo)) -> Result<RunOutcome, RunError> {
+    let r = resume::prepare(&opts.out_dir, until)?;
     peer::remove_stale_segments();
     let script = r.case.dem_script.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let dir = RunDir::existing(&r.case.dir, &script);
@@ -602,8 +603,9 @@ fn drive(
         report.spheres = particles.len() as u64;
         report.spheres_outside_mesh = stats.outside_mesh as u64;
         report.particles = accounting.counts;
-        if wrote && k + 1 < steps {
-            // The fluid wrote a time directory: save the rest of the state at that time.
+        if wrote {
+            // The fluid wrote a time directory: save the rest of the state at that time (at
+            // the end too: `--resume --until` runs a completed run on from there).
             let state = SavedState {
                 format: 1,
                 coupling_steps: k + 1,

@@ -148,12 +148,30 @@ pub struct Resume {
 }
 
 /// Checks that `run_dir` can be resumed, picks its latest state and rewinds the run directory to it.
-pub fn prepare(run_dir: &Path) -> Result<Resume, RunError> {
+/// `until`: run on to this simulated time instead of the case's `coupling.end_time` (`tandem run
+/// --resume RUN --until T`); with it a completed run is extended (longer averages without
+/// starting again).
+pub fn prepare(run_dir: &Path, until: Option<f64>) -> Result<Resume, RunError> {
     let root = std::fs::canonicalize(run_dir).map_err(|e| err(format!("{}: {e}", run_dir.display())))?;
     let report = RunReport::read(&root).map_err(RunError::Output)?;
     match liveness::assess(&root, &report) {
         Liveness::Running { pid } => return Err(err(format!("{}: the run is still going (coupler pid {pid}); stop it first", root.display()))),
-        Liveness::Ended(Status::Completed) => return Err(err(format!("{}: the run completed; there is nothing to resume", root.display()))),
+        Liveness::Ended(Status::Completed) if until.is_none() => {
+            return Err(err(format!(
+                "{}: the run completed at t = {} s; there is nothing to resume (give --until T to run it on to a later time T)",
+                root.display(),
+                crate::output::time_text(report.simulated_time)
+            )))
+        }
+        Liveness::Ended(Status::Completed) => {
+            let (done, t) = (report.simulated_time, until.unwrap_or_default());
+            if !(t > done * (1.0 + 1e-12)) {
+                return Err(err(format!(
+                    "--until {t}: the run completed at t = {} s; expected a later time",
+                    crate::output::time_text(done)
+                )));
+            }
+        }
         _ => {}
     }
     let case_path = root.join(RESUME_DIR).join(CASE_COPY);
@@ -161,6 +179,19 @@ pub fn prepare(run_dir: &Path) -> Result<Resume, RunError> {
     let mut spec: CaseSpec = toml::from_str(&text).map_err(|e| err(format!("{}: {e}", case_path.display())))?;
     let state = latest_state(&root)?;
     let mut translations = vec![];
+    if let Some(t) = until {
+        let fluid = root.join("CFD");
+        if fluid.join("system/controlDict").is_file() {
+            let axis = super::preflight::time_axis(&fluid, spec.fluid.dt).map_err(|w| err(format!("--until {t}: {w}")))?;
+            super::preflight::whole_steps(state.time, t, axis.dt)
+                .map_err(|w| err(format!("--until {t}, from the resume state at t = {} s: {w}", crate::output::time_text(state.time))))?;
+        }
+        if t != spec.coupling.end_time {
+            translations.push(format!("coupling.end_time {} -> {t} (--until)", spec.coupling.end_time));
+            spec.coupling.end_time = t;
+        }
+        translations.extend(crate::rundir::align_control_dict(&fluid, spec.fluid.dt, t).map_err(RunError::RunDir)?);
+    }
 
     // Fluid: later time directories go (the resumed run writes them again), start from the state.
     let fluid = root.join("CFD");
