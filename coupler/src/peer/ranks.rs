@@ -37,6 +37,16 @@ pub struct Ranks {
     last_status: i32,
 }
 
+/// "OpenFOAM (tandemPisoFoam), MPI ranks 0 and 1 of 2" for the ranks `silent` of `n`.
+fn silent_ranks_label(code: &str, silent: &[usize], n: usize) -> String {
+    let list: Vec<String> = silent.iter().map(|r| r.to_string()).collect();
+    let ranks = match list.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => list.concat(),
+    };
+    format!("{code}, MPI rank{} {ranks} of {n}", if silent.len() > 1 { "s" } else { "" })
+}
+
 impl Ranks {
     pub fn new(label: String, peers: Vec<Peer>) -> Ranks {
         let counts = vec![0; peers.len()];
@@ -186,9 +196,15 @@ impl Ranks {
                 }
                 if left.is_zero() {
                     // The first rank still silent takes the hang report, with the whole wait
-                    // (it was reported as a 1 ms wait against the start-up limit before).
+                    // (it was reported as a 1 ms wait against the start-up limit before). When
+                    // several are silent, all are named: one may be waiting for another inside
+                    // MPI, and which one froze first cannot be told from here.
                     let r = pending[0];
-                    let e = self.peers[r].hung(limit, timeout.is_some());
+                    let mut e = self.peers[r].hung(limit, timeout.is_some());
+                    if let (PeerError::Hung { label, .. }, true) = (&mut e, pending.len() > 1) {
+                        let code = self.peers[r].label.split(", MPI rank ").next().unwrap_or(&self.label).to_string();
+                        *label = silent_ranks_label(&code, &pending, self.peers.len());
+                    }
                     return Err(self.fail(e));
                 }
                 continue;
@@ -237,4 +253,16 @@ fn wait_readable(peers: &[Peer], pending: &[usize], wait: Duration) -> Vec<usize
         return vec![];
     }
     pending.iter().zip(&fds).filter(|(_, f)| f.revents != 0).map(|(&r, _)| r).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::silent_ranks_label;
+
+    #[test]
+    fn every_silent_rank_is_named() {
+        assert_eq!(silent_ranks_label("OpenFOAM", &[0, 1], 2), "OpenFOAM, MPI ranks 0 and 1 of 2");
+        assert_eq!(silent_ranks_label("LIGGGHTS", &[0, 2, 3], 4), "LIGGGHTS, MPI ranks 0, 2 and 3 of 4");
+        assert_eq!(silent_ranks_label("LIGGGHTS", &[3], 4), "LIGGGHTS, MPI rank 3 of 4");
+    }
 }
