@@ -43,15 +43,50 @@ pub struct Profile {
     pub snapshots: usize,
     pub t0: f64,
     pub t1: f64,
+    /// Mean v_z per bin in each whole block of [`BLOCK_S`] of the window, in time order (for
+    /// the peak's standard error).
+    pub blocks: Vec<Vec<f64>>,
 }
+
+/// Length of the blocks whose means give the averaged peak's standard error (batch means), s:
+/// several of the bed's pulsations (0.1-0.5 s), so that block means are nearly independent.
+pub const BLOCK_S: f64 = 1.0;
 
 impl Profile {
     /// The largest bin mean and its bin centre (None when no bin has a sample).
     pub fn peak(&self) -> Option<(f64, f64)> {
-        self.x.iter().zip(&self.vz).filter(|(_, v)| v.is_finite()).map(|(x, v)| (*x, *v)).fold(None, |best, (x, v)| match best {
-            Some((_, bv)) if bv >= v => best,
-            _ => Some((x, v)),
+        self.peak_bin().map(|b| (self.x[b], self.vz[b]))
+    }
+
+    fn peak_bin(&self) -> Option<usize> {
+        (0..self.vz.len()).filter(|&b| self.vz[b].is_finite()).fold(None, |best, b| match best {
+            Some(k) if self.vz[k] >= self.vz[b] => best,
+            _ => Some(b),
         })
+    }
+
+    /// The standard error of the peak and the blocks it rests on: the spread of the peak bin's
+    /// mean over the window's whole blocks of [`BLOCK_S`], over the square root of their
+    /// number. None with fewer than two blocks.
+    pub fn peak_standard_error(&self) -> Option<(f64, usize)> {
+        let b = self.peak_bin()?;
+        let means: Vec<f64> = self.blocks.iter().map(|v| v[b]).filter(|v| v.is_finite()).collect();
+        let n = means.len();
+        if n < 2 {
+            return None;
+        }
+        let mean = means.iter().sum::<f64>() / n as f64;
+        let var = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        Some(((var / n as f64).sqrt(), n))
+    }
+
+    /// "1.098 m/s" or "1.098 +- 0.120 m/s (standard error over 2 blocks of 1 s)".
+    pub fn peak_text(&self) -> String {
+        match (self.peak(), self.peak_standard_error()) {
+            (Some((_, v)), Some((e, n))) => format!("{v:.3} +- {e:.3} m/s (standard error over {n} blocks of {BLOCK_S} s)"),
+            (Some((_, v)), None) => format!("{v:.3} m/s (window shorter than two blocks of {BLOCK_S} s: no standard error)"),
+            _ => "none".into(),
+        }
     }
 }
 
@@ -101,7 +136,43 @@ impl ProfileSum {
             snapshots: self.snapshots,
             t0: self.t0,
             t1: self.t1,
+            blocks: vec![],
         }
+    }
+}
+
+/// The profile of the snapshots at `from` <= t (the caller picks the window) with its blocks:
+/// block k holds the snapshots at `from + k BLOCK_S` <= t < `from + (k + 1) BLOCK_S`, and only
+/// blocks the snapshots cover to their end count.
+struct BlockedProfile {
+    whole: ProfileSum,
+    blocks: Vec<ProfileSum>,
+    from: f64,
+}
+
+impl BlockedProfile {
+    fn new(whole: ProfileSum, from: f64) -> BlockedProfile {
+        BlockedProfile { whole, blocks: vec![], from }
+    }
+
+    fn add(&mut self, time: f64, x: &[[f64; 3]], v: &[[f64; 3]]) {
+        self.whole.add(time, x, v);
+        let k = ((time - self.from) / BLOCK_S + 1e-9).floor().max(0.0) as usize;
+        while self.blocks.len() <= k {
+            let w = &self.whole;
+            self.blocks.push(ProfileSum::new(w.x_range, w.sum.len(), w.height, w.band));
+        }
+        self.blocks[k].add(time, x, v);
+    }
+
+    fn profile(&self) -> Profile {
+        let mut p = self.whole.profile();
+        let last = self.whole.t1;
+        p.blocks = (self.blocks.iter().enumerate())
+            .filter(|(k, b)| b.snapshots > 0 && self.from + (*k + 1) as f64 * BLOCK_S <= last + 1e-9)
+            .map(|(_, b)| b.profile().vz)
+            .collect();
+        p
     }
 }
 
@@ -140,7 +211,7 @@ fn pixel_for(s: &Snapshot, path: &Path) -> Result<f64, CheckError> {
 /// The averaged profile and particle distribution of a run from its snapshots at
 /// `c.average_from` <= t <= `c.average_until` (one pass over the files).
 pub fn averaged(run_dir: &Path, lo: [f64; 3], hi: [f64; 3], c: &SpoutBedCheck) -> Result<(Profile, MeanImage), CheckError> {
-    let mut acc = ProfileSum::new((lo[0], hi[0]), c.bins, c.height, c.band);
+    let mut acc = BlockedProfile::new(ProfileSum::new((lo[0], hi[0]), c.bins, c.height, c.band), c.average_from);
     let mut image: Option<OccupancySum> = None;
     for f in particle_files(run_dir)? {
         let s = read_snapshot(&f)?;
@@ -347,11 +418,12 @@ pub fn check(case: &Case, run_dir: &Path, c: &SpoutBedCheck) -> Result<Verdict, 
         });
     }
     match peak {
-        Some((x, v)) => notes.push(format!(
-            "profile at z = {} m +- {} m, {} bins: peak {v:.3} m/s at x = {x:.4} m, averaged over t = {:.3}..{:.3} s ({} snapshots, {} sphere samples); profile.csv, profile.svg",
+        Some((x, _)) => notes.push(format!(
+            "profile at z = {} m +- {} m, {} bins: peak {} at x = {x:.4} m, averaged over t = {:.3}..{:.3} s ({} snapshots, {} sphere samples); profile.csv, profile.svg",
             c.height,
             0.5 * c.band,
             c.bins,
+            profile.peak_text(),
             profile.t0,
             profile.t1,
             profile.snapshots,
@@ -392,6 +464,30 @@ mod tests {
         assert_eq!((p.snapshots, p.t0, p.t1), (2, 1.0, 1.5));
         let (x, v) = p.peak().unwrap();
         assert!((x - 0.025).abs() < 1e-12 && v == 2.0, "{p:?}");
+    }
+
+    #[test]
+    fn the_peak_s_standard_error_comes_from_the_whole_blocks_of_the_window() {
+        // From 1 s: blocks [1, 2) and [2, 3) are whole; the snapshot at 3 s opens a block the
+        // window does not cover to its end: in the mean, not in the blocks.
+        let mut acc = BlockedProfile::new(ProfileSum::new((0.0, 0.1), 2, 0.05, 0.01), 1.0);
+        for (t, vz) in [(1.0, 1.0), (1.5, 1.2), (2.0, 0.8), (2.5, 1.0), (3.0, 5.0)] {
+            acc.add(t, &[[0.01, 0.0, 0.05], [0.09, 0.0, 0.05]], &[[0.0, 0.0, vz], [0.0, 0.0, 0.1]]);
+        }
+        let p = acc.profile();
+        assert!((p.vz[0] - 1.8).abs() < 1e-12, "{p:?}");
+        assert_eq!(p.blocks.len(), 2);
+        // block means 1.1 and 0.9 in the peak bin: sample sd 0.1 sqrt 2, over sqrt 2
+        let (e, n) = p.peak_standard_error().unwrap();
+        assert_eq!(n, 2);
+        assert!((e - 0.1).abs() < 1e-12, "{e}");
+        assert!(p.peak_text().starts_with("1.800 +- 0.100 m/s"), "{}", p.peak_text());
+        // one whole block: no error to give
+        let mut one = BlockedProfile::new(ProfileSum::new((0.0, 0.1), 2, 0.05, 0.01), 1.0);
+        for t in [1.0, 1.5, 2.0] {
+            one.add(t, &[[0.01, 0.0, 0.05]], &[[0.0, 0.0, t]]);
+        }
+        assert_eq!(one.profile().peak_standard_error(), None);
     }
 
     /// Snapshots at 0.5, 1.0, 1.5 and 2.0 s, one sphere in the slab rising at t m/s: averaged from

@@ -8,7 +8,7 @@
 //! those of a case file given for all (runs made without a `[check]`).
 
 use super::bed_image::MeanImage;
-use super::spout_bed::{averaged, distribution_heights, mesh_bounds, Profile};
+use super::spout_bed::{averaged, distribution_heights, mesh_bounds, Profile, BLOCK_S};
 use super::CheckError;
 use crate::case::{CheckSpec, SpoutBedCheck};
 use crate::output::{ResumePoint, RunReport, Status, WallTimes};
@@ -173,13 +173,14 @@ pub fn write_distributions_csv(path: &Path, rows: &[VariantRow]) -> Result<(), C
 
 pub fn write_runtime_csv(path: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
     let mut s = String::from(
-        "run,status,peak vz [m/s],peak x [m],seed peak [m/s],averaged from [s],averaged to [s],snapshots [-],simulated [s],wall total [s],setup [s],cfd [s],dem [s],coupling [s],exchange [s],simulated per wall hour [s/h],coupling+exchange share [-]\n",
+        "run,status,peak vz [m/s],peak x [m],peak standard error [m/s],blocks of 1 s [-],seed peak [m/s],averaged from [s],averaged to [s],snapshots [-],simulated [s],wall total [s],setup [s],cfd [s],dem [s],coupling [s],exchange [s],simulated per wall hour [s/h],coupling+exchange share [-]\n",
     );
     for r in rows {
         let (px, pv) = r.profile.peak().unwrap_or((f64::NAN, f64::NAN));
+        let (pe, blocks) = r.profile.peak_standard_error().unwrap_or((f64::NAN, 0));
         let w = &r.wall;
         s.push_str(&format!(
-            "{},{:?},{pv:.4},{px:.4},{},{:.3},{:.3},{},{:.4},{:.1},{:.1},{:.1},{:.1},{:.2},{:.2},{:.4},{:.4}\n",
+            "{},{:?},{pv:.4},{px:.4},{pe:.4},{blocks},{},{:.3},{:.3},{},{:.4},{:.1},{:.1},{:.1},{:.1},{:.2},{:.2},{:.4},{:.4}\n",
             r.label.replace(',', ";"),
             r.status,
             r.seed_peak.map_or(String::new(), |v| v.to_string()),
@@ -204,17 +205,18 @@ pub fn write_runtime_csv(path: &Path, rows: &[VariantRow]) -> Result<(), CheckEr
 pub fn table(rows: &[VariantRow]) -> String {
     let w = rows.iter().map(|r| r.label.chars().count()).max().unwrap_or(3).max(3);
     let mut s = format!(
-        "  {:<w$}  {:>9} {:>9} {:>15} {:>10} {:>10} {:>8} {:>8} {:>8} {:>9} {:>8}\n",
-        "run", "peak m/s", "seed m/s", "averaged s", "sim s", "sim s/h", "cfd %", "dem %", "tandem %", "wall s", "status"
+        "  {:<w$}  {:>9} {:>9} {:>9} {:>15} {:>10} {:>10} {:>8} {:>8} {:>8} {:>9} {:>8}\n",
+        "run", "peak m/s", "+- m/s", "seed m/s", "averaged s", "sim s", "sim s/h", "cfd %", "dem %", "tandem %", "wall s", "status"
     );
     for r in rows {
         let pv = r.profile.peak().map_or(f64::NAN, |p| p.1);
         let coupled = r.wall.total - r.wall.setup;
         let pct = |x: f64| 100.0 * x / coupled;
         s.push_str(&format!(
-            "  {:<w$}  {:>9.3} {:>9} {:>15} {:>10.3} {:>10.3} {:>8.1} {:>8.1} {:>8.2} {:>9.0} {:>8}\n",
+            "  {:<w$}  {:>9.3} {:>9} {:>9} {:>15} {:>10.3} {:>10.3} {:>8.1} {:>8.1} {:>8.2} {:>9.0} {:>8}\n",
             r.label,
             pv,
+            r.profile.peak_standard_error().map_or("-".to_string(), |(e, n)| format!("{e:.3}/{n}")),
             r.seed_peak.map_or("-".to_string(), |v| format!("{v:.2}")),
             if r.profile.snapshots > 0 { format!("{:.2}..{:.2}", r.profile.t0, r.profile.t1) } else { "none".into() },
             r.simulated,
@@ -229,6 +231,7 @@ pub fn table(rows: &[VariantRow]) -> String {
     for r in rows.iter().filter(|r| r.wall_note.is_some()) {
         s.push_str(&format!("  {}: {}\n", r.label, r.wall_note.as_deref().unwrap_or_default()));
     }
+    s.push_str(&format!("  (+- = the peak's standard error / the blocks of {BLOCK_S} s it rests on: the spread of the peak bin's mean over the window's whole blocks)\n"));
     s.push_str("  (% of the coupled wall time, i.e. total - setup; tandem % = coupling + exchange; sim s/h = simulated seconds per wall hour)\n");
     let fmt = |h: Option<f64>| h.map_or("-".to_string(), |z| format!("{z:.4}"));
     s.push_str(&format!("  {:<w$}  {:>15} {:>15}\n", "run", "bed surface m", "fountain top m"));
@@ -287,7 +290,7 @@ mod tests {
             label: "a".into(),
             run_dir: dir.clone(),
             status: Status::Completed,
-            profile: Profile { x: vec![], vz: vec![], samples: vec![], snapshots: 0, t0: f64::NAN, t1: f64::NAN },
+            profile: Profile { x: vec![], vz: vec![], samples: vec![], snapshots: 0, t0: f64::NAN, t1: f64::NAN, blocks: vec![] },
             image: crate::tutorials::bed_image::OccupancySum::new((0.0, 1.0), (0.0, 1.0), 0.5).image(),
             simulated: 0.05,
             wall: WallTimes { cfd: 10.0, dem: 30.0, coupling: 1.0, exchange: 0.5, setup: 8.5, total: 50.0 },
