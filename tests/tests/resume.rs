@@ -15,11 +15,12 @@
 //! (0.05000000000000004), which shows in the 17 digits of that line and nowhere else.
 
 
+use std::path::Path;
 use std::time::Duration;
 use tandem_tests::*;
 
 /// The VTK file without its title line (line 2 holds the simulated time).
-fn vtk_data(path: &std::path::Path) -> Vec<String> {
+fn vtk_data(path: &Path) -> Vec<String> {
     std::fs::read_to_string(path).unwrap().lines().enumerate().filter(|(i, _)| *i != 1).map(|(_, l)| l.to_string()).collect()
 }
 
@@ -67,21 +68,7 @@ fn a_killed_run_is_reported_and_resumes_bit_for_bit() {
     assert_eq!(r["coupling_steps"], 150);
     assert_eq!(r["resumed"].as_array().unwrap().len(), 1);
 
-    let series = |d: &std::path::Path| std::fs::read_to_string(d.join("series.csv")).unwrap();
-    assert_eq!(series(&whole), series(&cut), "series.csv differs after resuming");
-    let names = |d: &std::path::Path| {
-        let mut v: Vec<String> = std::fs::read_dir(d.join("particles")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-        v.sort();
-        v
-    };
-    assert_eq!(names(&whole), names(&cut));
-    for n in names(&whole) {
-        assert_eq!(vtk_data(&whole.join("particles").join(&n)), vtk_data(&cut.join("particles").join(&n)), "particles/{n} differs");
-    }
-    for field in ["U", "p", "phi", "voidfraction"] {
-        let read = |d: &std::path::Path| std::fs::read(d.join("CFD/0.15").join(field)).unwrap();
-        assert!(read(&whole) == read(&cut), "CFD/0.15/{field} differs");
-    }
+    assert_same_run(&whole, &cut, "resumed");
 
     // A completed run has nothing to resume...
     let (o, t) = run(&["run", "--resume", whole.to_str().unwrap()]);
@@ -108,13 +95,25 @@ fn a_killed_run_is_reported_and_resumes_bit_for_bit() {
     let r = report(&short);
     assert_eq!(r["status"], "completed");
     assert_eq!(r["coupling_steps"], 150);
-    assert_eq!(series(&whole), series(&short), "series.csv of the extended run differs");
-    assert_eq!(names(&whole), names(&short));
-    for n in names(&whole) {
-        assert_eq!(vtk_data(&whole.join("particles").join(&n)), vtk_data(&short.join("particles").join(&n)), "extended: particles/{n} differs");
+    assert_same_run(&whole, &short, "extended");
+}
+
+/// `other` (`what`: resumed, extended) equals the uninterrupted run `whole`: series.csv, every
+/// particle VTK file but its title line, and the fluid fields at the end (0.15 s), byte for byte.
+fn assert_same_run(whole: &Path, other: &Path, what: &str) {
+    let series = |d: &Path| std::fs::read_to_string(d.join("series.csv")).unwrap();
+    assert_eq!(series(whole), series(other), "{what}: series.csv differs");
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d.join("particles")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(whole), names(other), "{what}: other particle files");
+    for n in names(whole) {
+        assert_eq!(vtk_data(&whole.join("particles").join(&n)), vtk_data(&other.join("particles").join(&n)), "{what}: particles/{n} differs");
     }
     for field in ["U", "p", "phi", "voidfraction"] {
-        let read = |d: &std::path::Path| std::fs::read(d.join("CFD/0.15").join(field)).unwrap();
-        assert!(read(&whole) == read(&short), "extended: CFD/0.15/{field} differs");
+        let read = |d: &Path| std::fs::read(d.join("CFD/0.15").join(field)).unwrap();
+        assert!(read(whole) == read(other), "{what}: CFD/0.15/{field} differs");
     }
 }
