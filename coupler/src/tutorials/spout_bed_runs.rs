@@ -64,18 +64,19 @@ fn spout_check(check: Option<&CheckSpec>) -> Option<SpoutBedCheck> {
 }
 
 /// A run's simulated time and wall times: run.json's; for a run still going, or killed before it
-/// could write them (all zero), those its last resume point saved, with that point's simulated time, so
-/// that the rate is not a later time over earlier wall times.
-fn times(dir: &Path, simulated: f64, wall: WallTimes, point: Option<&ResumePoint>) -> Result<(f64, WallTimes, Option<String>), CheckError> {
+/// could write them, those its last resume point saved, with that point's simulated time, so
+/// that the rate is not a later time over earlier wall times. (run.json's wall times are
+/// written when a run ends: all zero until then, or, in a resumed run, the part before.)
+fn times(dir: &Path, status: Status, simulated: f64, wall: WallTimes, point: Option<&ResumePoint>) -> Result<(f64, WallTimes, Option<String>), CheckError> {
     let point = match point {
-        Some(p) if wall.total == 0.0 => p,
+        Some(p) if wall.total == 0.0 || status == Status::Running => p,
         _ => return Ok((simulated, wall, None)),
     };
     let path = dir.join(&point.state_file);
     let text = std::fs::read_to_string(&path).map_err(|e| data(&path, e.to_string()))?;
     let state: serde_json::Value = serde_json::from_str(&text).map_err(|e| data(&path, e.to_string()))?;
     let wall = serde_json::from_value(state["wall_seconds"].clone()).map_err(|e| data(&path, format!("key 'wall_seconds': {e}")))?;
-    Ok((point.time, wall, Some(format!("run.json has no wall times yet (the run is going on, or its coupler was killed): those of its last resume point, t = {:.3} s", point.time))))
+    Ok((point.time, wall, Some(format!("the run is going on (or its coupler was killed), so run.json's wall times are not up to date: those of its last resume point, t = {:.3} s", point.time))))
 }
 
 /// Reads each run directory and averages its profile (`params`: for runs without a spout_bed
@@ -94,7 +95,7 @@ pub fn read_variants(run_dirs: &[PathBuf], params: Option<&SpoutBedCheck>, until
         c.average_until = until.or(c.average_until);
         let (lo, hi) = mesh_bounds(&dir.join("CFD"))?;
         let (profile, image) = averaged(dir, lo, hi, &c)?;
-        let (simulated, wall, wall_note) = times(dir, report.simulated_time, report.wall_seconds, report.resume_point.as_ref())?;
+        let (simulated, wall, wall_note) = times(dir, report.status, report.simulated_time, report.wall_seconds, report.resume_point.as_ref())?;
         rows.push(VariantRow {
             label: report.case.clone(),
             run_dir: dir.clone(),
@@ -279,13 +280,19 @@ mod tests {
         .unwrap();
         let point = ResumePoint { time: 0.05, coupling_steps: 100, state_file: "resume/state_000100.json".into() };
         // killed: run.json's wall times are zero, its last record later than the point
-        let (t, w, note) = times(&dir, 0.07, WallTimes::default(), Some(&point)).unwrap();
+        let (t, w, note) = times(&dir, Status::Running, 0.07, WallTimes::default(), Some(&point)).unwrap();
         assert_eq!((t, w.cfd, w.dem, w.total), (0.05, 10.0, 30.0, 50.0));
         assert!(note.unwrap().contains("resume point, t = 0.050 s"));
+        // resumed and going on (or killed): run.json still has the first part's wall times
+        let first_part = WallTimes { total: 20.0, setup: 8.5, ..WallTimes::default() };
+        let (t, w, _) = times(&dir, Status::Running, 0.07, first_part, Some(&point)).unwrap();
+        assert_eq!((t, w.total), (0.05, 50.0));
         // finished or interrupted: run.json's own
         let own = WallTimes { total: 70.0, ..WallTimes::default() };
-        let (t, w, note) = times(&dir, 0.07, own, Some(&point)).unwrap();
-        assert_eq!((t, w.total, note), (0.07, 70.0, None));
+        for status in [Status::Completed, Status::Interrupted, Status::Failed] {
+            let (t, w, note) = times(&dir, status, 0.07, own, Some(&point)).unwrap();
+            assert_eq!((t, w.total, note), (0.07, 70.0, None));
+        }
         let row = VariantRow {
             label: "a".into(),
             run_dir: dir.clone(),
