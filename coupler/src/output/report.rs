@@ -25,6 +25,10 @@ pub struct WallTimes {
     pub exchange: f64,
     /// Start-up: preparing the run directory, meshing, starting the codes, their initialisation.
     pub setup: f64,
+    /// Saving resume states (LIGGGHTS' restart and tandem's state file; runs written before
+    /// this was counted apart have it in `dem`).
+    #[serde(default)]
+    pub checkpoints: f64,
     pub total: f64,
 }
 

@@ -186,6 +186,7 @@ fn execute(
         coupling: before.coupling + timers.coupling.as_secs_f64(),
         exchange: before.exchange + timers.exchange.as_secs_f64(),
         setup: before.setup + timers.setup.as_secs_f64(),
+        checkpoints: before.checkpoints + timers.checkpoints.as_secs_f64(),
         total: before.total + started.elapsed().as_secs_f64(),
     };
     report.coupling_stages = timers.coupling_stages.pairs().iter().map(|(k, v)| (k.to_string(), *v)).collect();
@@ -603,7 +604,7 @@ fn drive(
         report.spheres = particles.len() as u64;
         report.spheres_outside_mesh = stats.outside_mesh as u64;
         report.particles = accounting.counts;
-        if wrote {
+        if wrote && checkpoints.due(k + 1 == steps) {
             // The fluid wrote a time directory: save the rest of the state at that time (at
             // the end too: `--resume --until` runs a completed run on from there).
             let state = SavedState {
@@ -621,10 +622,11 @@ fn drive(
                     coupling: prior.coupling + timers.coupling.as_secs_f64(),
                     exchange: prior.exchange + timers.exchange.as_secs_f64(),
                     setup: prior.setup + timers.setup.as_secs_f64(),
+                    checkpoints: prior.checkpoints + timers.checkpoints.as_secs_f64(),
                     total: prior.total + started.elapsed().as_secs_f64(),
                 },
             };
-            let point = timed(&mut timers.dem, || checkpoints.save(&mut dem, interrupt, &fluid_times, state))?;
+            let point = timed(&mut timers.checkpoints, || checkpoints.save(&mut dem, interrupt, &fluid_times, state))?;
             report.resume_point = Some(point);
             let _ = report.write(&dir.root);
         }

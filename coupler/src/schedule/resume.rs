@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //! Resuming a stopped or killed run (`tandem run --resume RUN_DIR`).
 //!
-//! Whenever the fluid writes a time directory, the run also saves the rest of its state at that
-//! time: LIGGGHTS writes a restart (`resume/dem_<step>.restart`) and tandem its own state
+//! When the fluid writes a time directory (the first time, the last, and then at most once a
+//! minute: [`MIN_STATE_GAP`]), the run also saves the rest of its state at that time, so that
+//! a completed run can also be run on (`--until`): LIGGGHTS writes a restart (`resume/dem_<step>.restart`) and tandem its own state
 //! (`resume/state_<step>.json`: what it last sent to the DEM, the virtual-mass history, the
 //! particle accounting, the counters), the state file last and atomically, so that a state file
 //! means all three are complete. Only the latest one is kept. Resuming picks it, removes what
@@ -57,11 +58,19 @@ pub fn save_case(run_root: &Path, spec: &CaseSpec) -> Result<(), RunError> {
     std::fs::write(&path, text).map_err(|e| err(format!("{}: {e}", path.display())))
 }
 
+/// Wall time between two resume states, at least: a state of 10,000 spheres is ~9 MB (the
+/// LIGGGHTS restart and the state file), ~30 ms to write; saved at each of ErgunTestMPI's ten
+/// fluid writes (~4 s of wall apart) it cost ~0.3 s of a 37 s run. A crash then costs at most a
+/// minute of work and the fluid's write interval.
+const MIN_STATE_GAP: std::time::Duration = std::time::Duration::from_secs(60);
+
 /// Writes the resume states of a running run.
 pub struct Checkpoints {
     dir: PathBuf,
     /// Files of the last complete state (removed when a newer one is complete).
     last: Vec<PathBuf>,
+    /// When this process last saved one.
+    saved_at: Option<std::time::Instant>,
 }
 
 impl Checkpoints {
@@ -72,7 +81,13 @@ impl Checkpoints {
         let last = resumed_from
             .map(|s| vec![dir.join(format!("state_{:06}.json", s.coupling_steps)), dir.join(&s.dem_restart)])
             .unwrap_or_default();
-        Checkpoints { dir, last }
+        Checkpoints { dir, last, saved_at: None }
+    }
+
+    /// Whether a fluid write now should get a state: the first, the last (`last_step`: a
+    /// completed run can be run on) and any [`MIN_STATE_GAP`] after the previous one.
+    pub fn due(&self, last_step: bool) -> bool {
+        last_step || self.saved_at.is_none_or(|t| t.elapsed() >= MIN_STATE_GAP)
     }
 
     /// Has LIGGGHTS write its restart, then writes `state` (whose `dem_restart` is filled in
@@ -99,6 +114,7 @@ impl Checkpoints {
             let _ = std::fs::remove_file(old);
         }
         self.last = vec![path, restart_path];
+        self.saved_at = Some(std::time::Instant::now());
         Ok(ResumePoint { time: state.time, coupling_steps: step, state_file: format!("{RESUME_DIR}/{name}") })
     }
 }
@@ -254,4 +270,21 @@ pub fn prepare(run_dir: &Path, until: Option<f64>) -> Result<Resume, RunError> {
         dem_script: resume_path,
     };
     Ok(Resume { case, state, report, translations })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::{Duration, Instant};
+
+    #[test]
+    fn states_are_saved_first_last_and_a_minute_apart() {
+        let mut c = Checkpoints::new(Path::new("/nonexistent"), None);
+        assert!(c.due(false), "the first write gets a state");
+        c.saved_at = Some(Instant::now());
+        assert!(!c.due(false), "a write seconds after a state gets none");
+        assert!(c.due(true), "the last write always gets one");
+        c.saved_at = Instant::now().checked_sub(MIN_STATE_GAP + Duration::from_millis(1));
+        assert!(c.saved_at.is_none() || c.due(false), "a minute later it does");
+    }
 }

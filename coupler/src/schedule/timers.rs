@@ -11,6 +11,7 @@ pub struct StageTimers {
     pub coupling: Duration,
     pub exchange: Duration,
     pub setup: Duration,
+    pub checkpoints: Duration,
     /// The coupling time by pipeline stage, as the coupling step last reported it.
     pub coupling_stages: crate::coupling::StageTimes,
 }

@@ -300,7 +300,7 @@ mod tests {
             profile: Profile { x: vec![], vz: vec![], samples: vec![], snapshots: 0, t0: f64::NAN, t1: f64::NAN, blocks: vec![] },
             image: crate::tutorials::bed_image::OccupancySum::new((0.0, 1.0), (0.0, 1.0), 0.5).image(),
             simulated: 0.05,
-            wall: WallTimes { cfd: 10.0, dem: 30.0, coupling: 1.0, exchange: 0.5, setup: 8.5, total: 50.0 },
+            wall: WallTimes { cfd: 10.0, dem: 30.0, coupling: 1.0, exchange: 0.5, setup: 8.5, checkpoints: 0.0, total: 50.0 },
             wall_note: None,
             seed_peak: None,
             measured_peak: None,
