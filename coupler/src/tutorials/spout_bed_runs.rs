@@ -72,11 +72,27 @@ fn times(dir: &Path, status: Status, simulated: f64, wall: WallTimes, point: Opt
         Some(p) if wall.total == 0.0 || status == Status::Running => p,
         _ => return Ok((simulated, wall, None)),
     };
-    let path = dir.join(&point.state_file);
+    // A run still going replaces its state while we read: then its newest one.
+    let path = Some(dir.join(&point.state_file)).filter(|p| p.is_file()).or_else(|| newest_state(dir)).unwrap_or_else(|| dir.join(&point.state_file));
     let text = std::fs::read_to_string(&path).map_err(|e| data(&path, e.to_string()))?;
     let state: serde_json::Value = serde_json::from_str(&text).map_err(|e| data(&path, e.to_string()))?;
     let wall = serde_json::from_value(state["wall_seconds"].clone()).map_err(|e| data(&path, format!("key 'wall_seconds': {e}")))?;
-    Ok((point.time, wall, Some(format!("the run is going on (or its coupler was killed), so run.json's wall times are not up to date: those of its last resume point, t = {:.3} s", point.time))))
+    let time = state["time"].as_f64().unwrap_or(point.time);
+    Ok((time, wall, Some(format!("the run is going on (or its coupler was killed), so run.json's wall times are not up to date: those of its last resume point, t = {time:.3} s"))))
+}
+
+/// The resume state of `dir` with the highest step (`resume/state_<step>.json`).
+fn newest_state(dir: &Path) -> Option<PathBuf> {
+    let states = std::fs::read_dir(dir.join(crate::schedule::resume::RESUME_DIR)).ok()?;
+    states
+        .flatten()
+        .map(|e| e.path())
+        .filter_map(|p| {
+            let step = p.file_name()?.to_str()?.strip_prefix("state_")?.strip_suffix(".json")?.parse::<u64>().ok()?;
+            Some((step, p))
+        })
+        .max()
+        .map(|(_, p)| p)
 }
 
 /// Reads each run directory and averages its profile (`params`: for runs without a spout_bed
@@ -287,6 +303,16 @@ mod tests {
         let first_part = WallTimes { total: 20.0, setup: 8.5, ..WallTimes::default() };
         let (t, w, _) = times(&dir, Status::Running, 0.07, first_part, Some(&point)).unwrap();
         assert_eq!((t, w.total), (0.05, 50.0));
+        // the run saved a newer state (and removed that one) after run.json was read: the newest
+        std::fs::write(
+            dir.join("resume/state_000120.json"),
+            r#"{"time": 0.06, "wall_seconds": {"cfd": 12.0, "dem": 36.0, "coupling": 1.2, "exchange": 0.6, "setup": 8.5, "total": 60.0}}"#,
+        )
+        .unwrap();
+        std::fs::remove_file(dir.join("resume/state_000100.json")).unwrap();
+        let (t, w, note) = times(&dir, Status::Running, 0.07, first_part, Some(&point)).unwrap();
+        assert_eq!((t, w.total), (0.06, 60.0));
+        assert!(note.unwrap().contains("t = 0.060 s"));
         // finished or interrupted: run.json's own
         let own = WallTimes { total: 70.0, ..WallTimes::default() };
         for status in [Status::Completed, Status::Interrupted, Status::Failed] {
