@@ -3,8 +3,8 @@
 //!
 //! When the fluid writes a time directory (the first time, the last, and then at most once a
 //! minute: [`MIN_STATE_GAP`]), the run also saves the rest of its state at that time, so that
-//! a completed run can also be run on (`--until`): LIGGGHTS writes a restart (`resume/dem_<step>.restart`) and tandem its own state
-//! (`resume/state_<step>.json`: what it last sent to the DEM, the virtual-mass history, the
+//! a completed run can also be run on (`--until`): LIGGGHTS writes a restart
+//! (`resume/dem_<step>.restart`) and tandem its own state (`resume/state_<step>.json`: what it last sent to the DEM, the virtual-mass history, the
 //! particle accounting, the counters), the state file last and atomically, so that a state file
 //! means all three are complete. Only the latest one is kept. Resuming picks it, removes what
 //! the run wrote after it, starts OpenFOAM from that time directory and LIGGGHTS from a script
