@@ -689,9 +689,7 @@ fn reuse_within_slack_matches_locating_afresh() {
     for (k, mesh) in meshes.iter().enumerate() {
         let loc = CellLocator::new(mesh);
         assert_eq!(loc.knows_outside(), !matches!(k, 2 | 3), "mesh {k}: convex with planar faces?");
-        let b = mesh.bounds();
-        let (lo, hi) = ([b.min.x, b.min.y, b.min.z], [b.max.x, b.max.y, b.max.z]);
-        let h = mesh.cell_volumes().iter().cloned().fold(f64::INFINITY, f64::min).cbrt();
+        let (lo, hi, h) = box_and_cell_size(mesh);
         for (model, r) in [(Divided::new(0.3).unwrap(), 0.3 * h), (BigParticle::new(0.3, 100).unwrap(), 0.6 * h)] {
             let mut c = cloud(300, lo, hi, r, 11 + k as u64);
             let mut seed = 99 + k as u64;
@@ -754,9 +752,7 @@ fn creeping_spheres_are_relocated_once_past_their_slack() {
     let dir = [0.8, 0.5, -0.33];
     for (k, mesh) in meshes.iter().enumerate() {
         let loc = CellLocator::new(mesh);
-        let b = mesh.bounds();
-        let (lo, hi) = ([b.min.x, b.min.y, b.min.z], [b.max.x, b.max.y, b.max.z]);
-        let h = mesh.cell_volumes().iter().cloned().fold(f64::INFINITY, f64::min).cbrt();
+        let (lo, hi, h) = box_and_cell_size(mesh);
         for (model, r) in [(Divided::new(0.3).unwrap(), 0.3 * h), (BigParticle::new(0.3, 100).unwrap(), 0.6 * h)] {
             let mut c = cloud(300, lo, hi, r, 5 + k as u64);
             let mut seed = 7 + k as u64;
@@ -815,7 +811,7 @@ fn rows_split_between_threads_give_the_same_map() {
     let size = [0.01, 0.02, 0.01];
     let mesh = graded_box(size, [6, 12, 6]);
     let loc = CellLocator::new(&mesh);
-    let h = mesh.cell_volumes().iter().cloned().fold(f64::INFINITY, f64::min).cbrt();
+    let (_, _, h) = box_and_cell_size(&mesh);
     let mut c = cloud(7000, [0.0; 3], size, 0.3 * h, 5);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
     let (split, single) = (Divided::new(0.3).unwrap(), Divided::new(0.3).unwrap());
@@ -843,4 +839,12 @@ fn rows_split_between_threads_give_the_same_map() {
         assert_eq!(split.reused_last_step(), single.reused_last_step(), "step {step}");
     }
     assert!(reused > c.r.len(), "{reused} rows reused in 4 steps");
+}
+
+/// The mesh's bounding box and the edge of its smallest cell's volume (a length to scale
+/// moves and radii by).
+fn box_and_cell_size(mesh: &PolyMesh) -> ([f64; 3], [f64; 3], f64) {
+    let b = mesh.bounds();
+    let h = mesh.cell_volumes().iter().cloned().fold(f64::INFINITY, f64::min).cbrt();
+    ([b.min.x, b.min.y, b.min.z], [b.max.x, b.max.y, b.max.z], h)
 }
