@@ -189,8 +189,8 @@ pub fn write_distributions_csv(path: &Path, rows: &[VariantRow]) -> Result<(), C
 }
 
 pub fn write_runtime_csv(path: &Path, rows: &[VariantRow]) -> Result<(), CheckError> {
-    let mut s = String::from(
-        "run,status,peak vz [m/s],peak x [m],peak standard error [m/s],blocks of 1 s [-],seed peak [m/s],averaged from [s],averaged to [s],snapshots [-],simulated [s],wall total [s],setup [s],cfd [s],dem [s],coupling [s],exchange [s],simulated per wall hour [s/h],coupling+exchange share [-]\n",
+    let mut s = format!(
+        "run,status,peak vz [m/s],peak x [m],peak standard error [m/s],blocks of {BLOCK_S} s [-],seed peak [m/s],averaged from [s],averaged to [s],snapshots [-],simulated [s],wall total [s],setup [s],cfd [s],dem [s],coupling [s],exchange [s],simulated per wall hour [s/h],coupling+exchange share [-]\n",
     );
     for r in rows {
         let (px, pv) = r.profile.peak().unwrap_or((f64::NAN, f64::NAN));
