@@ -8,6 +8,7 @@ pub mod dragcfd;
 pub mod clumps;
 pub mod forces;
 pub mod self_induced;
+pub mod rows;
 
 pub mod binaries;
 pub mod calibrate;

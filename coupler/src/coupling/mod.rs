@@ -27,6 +27,7 @@ use crate::clumps::bookkeeping::{Book, ClumpKind, ClumpRows, SphereRows};
 use crate::forces::ForceContext;
 use crate::mesh::{CellLocator, PolyMesh};
 use crate::models::{self, ForceModel};
+use crate::rows::RowMatch;
 use crate::voidfraction::{self, SphereCellMap, Spheres, VoidFractionFields, VoidFractionModel};
 use clump_stage::ClumpStage;
 use drag_stage::{DragInputs, DragOutput, DragStage, SphereDrag};
@@ -111,6 +112,10 @@ pub struct Coupling {
     rho: f64,
     // per sphere, reused between steps
     cell: Vec<Option<usize>>,
+    /// This step's rows -> the last step's, by sphere id (for the cell hints).
+    rows: RowMatch,
+    /// The hints in this step's row order, when the rows were reordered (scratch).
+    hints: Vec<Option<usize>>,
     map: SphereCellMap,
     vf: VoidFractionFields,
     rho_at: Vec<f64>,
@@ -203,6 +208,8 @@ impl Coupling {
             gravity,
             rho: spec.fluid.rho,
             cell: vec![],
+            rows: RowMatch::default(),
+            hints: vec![],
             map: SphereCellMap::default(),
             vf,
             rho_at: vec![],
@@ -350,14 +357,19 @@ impl Coupling {
             timed(&mut self.times.clumps, || book.update(SphereRows { id: &p.id, molecule: &p.molecule, x: &p.x }, rows))?;
         }
         let volume_scale = self.book.as_ref().map(|b| &b.volume_scale[..]);
-        let spheres = Spheres { x: &p.x, v: &p.v, r: &p.radius, volume_scale };
+        let spheres = Spheres { x: &p.x, v: &p.v, r: &p.radius, volume_scale, id: Some(&p.id) };
         let (has_torque, drag_torque) = (self.has_torque(), self.drag.as_ref().is_some_and(|d| d.has_torque()));
         let remainder_to_fluid = self.momentum() != Momentum::Explicit && self.drag_has_remainder();
         let t = &mut self.times;
 
-        // Previous cells are the hints (rows keep their order between steps unless LIGGGHTS
-        // re-sorts, in which case a hint is only slower, never wrong). Each point's cell is
-        // found independently: rayon gives the serial answer.
+        // Previous cells are the hints, followed by sphere id when LIGGGHTS has re-sorted its
+        // rows (a wrong hint is only slower, never wrong). Each point's cell is found
+        // independently: rayon gives the serial answer.
+        self.rows.update(Some(&p.id), n);
+        if self.rows.reordered() {
+            self.rows.carry(&self.cell, None, &mut self.hints);
+            std::mem::swap(&mut self.cell, &mut self.hints);
+        }
         self.cell.resize(n, None);
         let outside = timed(&mut t.locate, || self.locator.par_locate_many(&p.x, &mut self.cell));
         let report = timed(&mut t.void_fraction, || {

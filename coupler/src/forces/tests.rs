@@ -15,6 +15,7 @@ fn buoyancy_is_archimedes_upward_and_skips_lost_spheres() {
             v: &x,
             r: &r,
             volume_scale: None,
+            id: None,
         },
         &[Some(0), None],
         &[1000.0, 1000.0],
@@ -63,6 +64,7 @@ fn exchange_conserves_momentum() {
         v: &v,
         r: &r,
         volume_scale: None,
+        id: None,
     };
     let mut map = SphereCellMap::default();
     Centre::new(0.3)
@@ -113,7 +115,7 @@ impl Scene {
         Scene { x: vec![[0.0; 3]; n], v: v.to_vec(), r: r.to_vec(), cells, rho: vec![rho; n], eps: vec![0.5; n] }
     }
     fn ctx(&self) -> ForceContext<'_> {
-        ForceContext::new(Spheres { x: &self.x, v: &self.v, r: &self.r, volume_scale: None }, &self.cells, &self.rho, &self.eps, [0.0, 0.0, -9.81])
+        ForceContext::new(Spheres { x: &self.x, v: &self.v, r: &self.r, volume_scale: None, id: None }, &self.cells, &self.rho, &self.eps, [0.0, 0.0, -9.81])
     }
 }
 

@@ -212,7 +212,7 @@ pub fn gather(case: &Case, mesh: &PolyMesh, p: &Particles, fluid: Option<&FluidS
             _ => 1.0,
         })
         .collect();
-    let spheres = Spheres { x: &p.x, v: &p.v, r: &p.radius, volume_scale: Some(&volume_scale) };
+    let spheres = Spheres { x: &p.x, v: &p.v, r: &p.radius, volume_scale: Some(&volume_scale), id: None };
     let (mut map, mut vf) = (SphereCellMap::default(), VoidFractionFields::default());
     let (mut eps_min_unclamped, mut clamped_cells) = (1.0, 0);
     match voidfraction::by_name(&spec.void_fraction.model, spec.void_fraction.min) {

@@ -55,6 +55,9 @@ pub struct Spheres<'a> {
     /// Per sphere, the factor its volume counts with: a clump's union volume over the sum of its
     /// spheres' volumes (overlaps counted once), 1 for a free sphere; `None`: all 1.
     pub volume_scale: Option<&'a [f64]>,
+    /// Per sphere, its id (LIGGGHTS' tag), by which what a model remembers of a sphere follows
+    /// it when the rows are reordered; `None`: row i is the same sphere at every step.
+    pub id: Option<&'a [i32]>,
 }
 
 impl Spheres<'_> {
@@ -76,7 +79,8 @@ impl Spheres<'_> {
     fn check(&self) -> Result<(), VoidFractionError> {
         let n = self.r.len();
         let scale = self.volume_scale.map_or(n, |s| s.len());
-        for (what, got) in [("x", self.x.len()), ("v", self.v.len()), ("volume_scale", scale)] {
+        let ids = self.id.map_or(n, |s| s.len());
+        for (what, got) in [("x", self.x.len()), ("v", self.v.len()), ("volume_scale", scale), ("id", ids)] {
             if got != n {
                 return Err(VoidFractionError::Length {
                     what,

@@ -21,10 +21,13 @@
 //!   located; the reference position stays that one, so small moves do not add up unseen. On
 //!   meshes with warped faces or concave cells nothing is reused. In a packed or slowly moving
 //!   bed most spheres are reused and the step is then a copy. The result is identical to
-//!   locating every point.
+//!   locating every point. A sphere is followed by its id (`Spheres::id`, [`RowMatch`]) when
+//!   the DEM reorders its rows (LIGGGHTS' spatial sort, MPI migration); the geometric test
+//!   alone decides whether remembered entries hold, so a wrong match only costs a locate.
 
 use super::{SphereCellMap, Spheres, VoidFractionError, VoidFractionModel};
 use crate::mesh::{CellLocator, PolyMesh};
+use crate::rows::RowMatch;
 use std::sync::Mutex;
 
 /// Adds `count` (a number of sample points) to `cell` for the sphere being built in `map`,
@@ -48,9 +51,13 @@ fn add_count(map: &mut SphereCellMap, cell: usize, count: f64) {
 pub(super) struct LastStep {
     /// The previous step's map (swapped with the caller's at each step: no copy, no allocation).
     map: SphereCellMap,
-    /// Per row: the centre, radius and slack at which its entries were computed, and its centre
-    /// cell then (points outside the mesh went there).
+    /// Per row of the previous step: the centre, radius and slack at which its entries were
+    /// computed, and its centre cell then (points outside the mesh went there).
     rows: RowState,
+    /// The same for this step's rows, being written (swapped with `rows` after each step).
+    next: RowState,
+    /// This step's rows -> the previous step's, by sphere id.
+    order: RowMatch,
     /// Rows reused in the last step.
     reused: usize,
     /// The locator the rows were located with ([`CellLocator::id`]).
@@ -90,6 +97,35 @@ impl RowState {
     }
 }
 
+/// What the previous step left: its map and row states, and which of its rows each of this
+/// step's rows was.
+struct Previous<'a> {
+    map: &'a SphereCellMap,
+    rows: &'a RowState,
+    order: &'a RowMatch,
+}
+
+impl Previous<'_> {
+    /// The previous row of row `i` and its entries, if the sphere (`p`, `r`) may reuse them.
+    #[inline]
+    fn reusable(&self, i: usize, p: [f64; 3], r: f64, centre_cell: Option<usize>) -> Option<(usize, &[u32], &[f64])> {
+        let j = self.order.previous(i)?;
+        let rows = self.rows;
+        if j >= self.map.n_spheres() || j >= rows.r.len() || rows.r[j] != r || centre_cell != Some(rows.cell[j] as usize) {
+            return None;
+        }
+        let x = rows.x[j];
+        let d = [p[0] - x[0], p[1] - x[1], p[2] - x[2]];
+        // False for a negative or NaN slack.
+        if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() < rows.slack[j] {
+            let (cells, weights) = self.map.sphere(j);
+            Some((j, cells, weights))
+        } else {
+            None
+        }
+    }
+}
+
 impl<'a> RowsMut<'a> {
     fn split_at(self, k: usize) -> (RowsMut<'a>, RowsMut<'a>) {
         let (xa, xb) = self.x.split_at_mut(k);
@@ -99,25 +135,21 @@ impl<'a> RowsMut<'a> {
         (RowsMut { x: xa, r: ra, slack: sa, cell: ca }, RowsMut { x: xb, r: rb, slack: sb, cell: cb })
     }
 
-    /// The previous entries of row `j` (local) = `i` (global) if the sphere (`p`, `r`) may
-    /// reuse them.
-    #[inline]
-    fn reusable<'m>(&self, prev: &'m SphereCellMap, j: usize, i: usize, p: [f64; 3], r: f64, centre_cell: Option<usize>) -> Option<(&'m [u32], &'m [f64])> {
-        if i >= prev.n_spheres() || self.r[j] != r || centre_cell != Some(self.cell[j] as usize) {
-            return None;
-        }
-        let x = self.x[j];
-        let d = [p[0] - x[0], p[1] - x[1], p[2] - x[2]];
-        // False for a negative or NaN slack.
-        ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() < self.slack[j]).then(|| prev.sphere(i))
-    }
-
     #[inline]
     fn record(&mut self, j: usize, p: [f64; 3], r: f64, centre_cell: Option<usize>, slack: f64) {
         self.cell[j] = centre_cell.map_or(u32::MAX, |c| c as u32);
         self.x[j] = p;
         self.r[j] = r;
         self.slack[j] = slack;
+    }
+
+    /// Row `j` (local) keeps what `prev`'s row `from` recorded.
+    #[inline]
+    fn keep(&mut self, j: usize, prev: &RowState, from: usize) {
+        self.cell[j] = prev.cell[from];
+        self.x[j] = prev.x[from];
+        self.r[j] = prev.r[from];
+        self.slack[j] = prev.slack[from];
     }
 }
 
@@ -170,27 +202,30 @@ pub(super) fn distribute_points(
         // Another mesh (or locator): nothing located with the last one holds here.
         *l = LastStep { locator: Some(locator.id()), ..LastStep::default() };
     }
-    // The previous map is read while the new one is written into the other buffer.
+    // The previous map and row states are read while the new ones are written into the other
+    // buffers.
     std::mem::swap(map, &mut l.map);
-    l.rows.resize(ns);
+    l.order.update(spheres.id, ns);
+    l.next.resize(ns);
     let workers = rayon::current_num_threads().min(ns / MIN_ROWS_PER_PART).max(1);
     l.parts.resize_with(workers, Part::default);
-    let prev = &l.map;
-    let rows = l.rows.view();
+    let prev = Previous { map: &l.map, rows: &l.rows, order: &l.order };
+    let rows = l.next.view();
     if workers == 1 {
         map.clear();
-        l.reused = distribute_rows(&inputs, 0..ns, Some((prev, rows)), &mut l.parts[0].planes, map);
-        return;
+        l.reused = distribute_rows(&inputs, 0..ns, Some((&prev, rows)), &mut l.parts[0].planes, map);
+    } else {
+        l.reused = split_rows(&inputs, 0..ns, &prev, rows, &mut l.parts);
+        map.clear();
+        for part in &l.parts {
+            map.append(&part.map);
+        }
     }
-    l.reused = split_rows(&inputs, 0..ns, prev, rows, &mut l.parts);
-    map.clear();
-    for part in &l.parts {
-        map.append(&part.map);
-    }
+    std::mem::swap(&mut l.rows, &mut l.next);
 }
 
 /// Rows `range` split evenly over `parts` (one rayon task each); returns the rows reused.
-fn split_rows(inputs: &Inputs<'_>, range: std::ops::Range<usize>, prev: &SphereCellMap, rows: RowsMut<'_>, parts: &mut [Part]) -> usize {
+fn split_rows(inputs: &Inputs<'_>, range: std::ops::Range<usize>, prev: &Previous<'_>, rows: RowsMut<'_>, parts: &mut [Part]) -> usize {
     if let [part] = parts {
         part.map.clear();
         return distribute_rows(inputs, range, Some((prev, rows)), &mut part.planes, &mut part.map);
@@ -203,22 +238,25 @@ fn split_rows(inputs: &Inputs<'_>, range: std::ops::Range<usize>, prev: &SphereC
     a + b
 }
 
-/// Appends rows `range`'s entries to `map`; with `last` (the previous map and these rows'
-/// state, indexed from `range.start`), reuses what it can. Returns the rows reused.
-fn distribute_rows(inputs: &Inputs<'_>, range: std::ops::Range<usize>, mut last: Option<(&SphereCellMap, RowsMut<'_>)>, planes: &mut Vec<u32>, map: &mut SphereCellMap) -> usize {
+/// Appends rows `range`'s entries to `map`; with `last` (the previous step, and these rows'
+/// new state, indexed from `range.start`), reuses what it can. Returns the rows reused.
+fn distribute_rows(inputs: &Inputs<'_>, range: std::ops::Range<usize>, mut last: Option<(&Previous<'_>, RowsMut<'_>)>, planes: &mut Vec<u32>, map: &mut SphereCellMap) -> usize {
     let Inputs { locator, spheres, centre_cells, offsets, max_offset, fast_path } = *inputs;
     let n = offsets.len() as f64;
     let mut reused = 0;
     let first = range.start;
     for i in range {
         let (p, r, cc) = (spheres.x[i], spheres.r[i], centre_cells[i]);
-        if let Some((cells, weights)) = last.as_ref().filter(|_| fast_path).and_then(|(prev, rows)| rows.reusable(prev, i - first, i, p, r, cc)) {
-            for (&c, &w) in cells.iter().zip(weights) {
-                map.push(c as usize, w);
+        if let Some((prev, rows)) = last.as_mut().filter(|_| fast_path) {
+            if let Some((j, cells, weights)) = prev.reusable(i, p, r, cc) {
+                for (&c, &w) in cells.iter().zip(weights) {
+                    map.push(c as usize, w);
+                }
+                map.end_sphere();
+                rows.keep(i - first, prev.rows, j);
+                reused += 1;
+                continue;
             }
-            map.end_sphere();
-            reused += 1;
-            continue;
         }
         let slack = match cc {
             None => f64::NEG_INFINITY,

@@ -44,6 +44,7 @@ fn run(
         v: &c.v,
         r: &c.r,
         volume_scale: None,
+        id: None,
     };
     let mut map = SphereCellMap::default();
     let mut out = VoidFractionFields::default();
@@ -173,6 +174,7 @@ fn bad_inputs_are_errors() {
         v: &x[..1],
         r: &[0.1, 0.1],
         volume_scale: None,
+        id: None,
     };
     let r = Centre::new(0.3).unwrap().compute(
         &mesh,
@@ -236,6 +238,7 @@ fn run_with(
         v: &c.v,
         r: &c.r,
         volume_scale: None,
+        id: None,
     };
     let mut map = SphereCellMap::default();
     let mut out = VoidFractionFields::default();
@@ -593,6 +596,7 @@ fn sphere_inside_one_cell_stays_there() {
         v: &c.v,
         r: &c.r,
         volume_scale: None,
+        id: None,
     };
     let div = Divided::new(0.3).unwrap();
     let big = BigParticle::new(0.3, 500).unwrap();
@@ -644,6 +648,7 @@ fn fast_path_matches_per_point_path() {
                 v: &c.v,
                 r: &c.r,
                 volume_scale: None,
+                id: None,
             };
             let (mut fast, mut slow) = (SphereCellMap::default(), SphereCellMap::default());
             if name == "divided" {
@@ -717,7 +722,7 @@ fn reuse_within_slack_matches_locating_afresh() {
                 }
                 let mut cells = vec![None; c.r.len()];
                 loc.locate_many(&c.x, &mut cells);
-                let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None };
+                let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None, id: None };
                 model.distribute(mesh, &loc, &sph, &cells, &mut kept);
                 model.distribute_afresh(&loc, &sph, &cells, &mut fresh);
                 assert_eq!(kept.n_spheres(), c.r.len());
@@ -766,7 +771,7 @@ fn creeping_spheres_are_relocated_once_past_their_slack() {
                 }
                 let mut cells = vec![None; c.r.len()];
                 loc.locate_many(&c.x, &mut cells);
-                let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None };
+                let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None, id: None };
                 model.distribute(mesh, &loc, &sph, &cells, &mut kept);
                 model.distribute_afresh(&loc, &sph, &cells, &mut fresh);
                 for i in 0..c.r.len() {
@@ -780,6 +785,60 @@ fn creeping_spheres_are_relocated_once_past_their_slack() {
     }
 }
 
+/// Rows reordered between steps (as LIGGGHTS' spatial sort and MPI migration do) keep their
+/// reuse when the spheres carry their ids: the maps equal locating afresh, and exactly as many
+/// rows are reused as without the reordering. Without ids hardly any are.
+#[test]
+fn reordered_rows_are_followed_by_their_ids() {
+    let size = [0.01, 0.02, 0.01];
+    let mesh = graded_box(size, [4, 8, 4]);
+    let loc = CellLocator::new(&mesh);
+    let (lo, hi, h) = box_and_cell_size(&mesh);
+    let run = |reorder: bool, with_ids: bool| -> (usize, usize) {
+        let model = Divided::new(0.3).unwrap();
+        // The spheres in id order; each step presents them in another row order.
+        let mut c = cloud(300, lo, hi, 0.3 * h, 31);
+        let mut seed = 5;
+        let (mut kept, mut fresh) = (SphereCellMap::default(), SphereCellMap::default());
+        let (mut reused, mut rows) = (0, 0);
+        for step in 0..10usize {
+            for x in c.x.iter_mut() {
+                for a in x.iter_mut() {
+                    *a += 1e-3 * h * (lcg(&mut seed) - 0.5);
+                }
+            }
+            let mut order: Vec<usize> = (0..300).collect();
+            if reorder {
+                order.rotate_left(37 * step % 300);
+                order.swap(step, 299 - step);
+            }
+            let x: Vec<[f64; 3]> = order.iter().map(|&k| c.x[k]).collect();
+            let v: Vec<[f64; 3]> = order.iter().map(|&k| c.v[k]).collect();
+            let r: Vec<f64> = order.iter().map(|&k| c.r[k]).collect();
+            let id: Vec<i32> = order.iter().map(|&k| k as i32 + 1).collect();
+            let mut cells = vec![None; 300];
+            loc.locate_many(&x, &mut cells);
+            let sph = Spheres { x: &x, v: &v, r: &r, volume_scale: None, id: with_ids.then_some(&id[..]) };
+            model.distribute(&mesh, &loc, &sph, &cells, &mut kept);
+            model.distribute_afresh(&loc, &sph, &cells, &mut fresh);
+            for i in 0..300 {
+                assert_eq!(kept.sphere(i), fresh.sphere(i), "step {step}, row {i}");
+            }
+            if step > 0 {
+                reused += model.reused_last_step();
+                rows += 300;
+            }
+        }
+        (reused, rows)
+    };
+    let (in_place, rows) = run(false, true);
+    assert!(in_place > rows * 9 / 10, "{in_place} of {rows} rows reused in place");
+    assert_eq!(run(true, true).0, in_place, "reordered rows with ids");
+    assert_eq!(run(false, false).0, in_place, "rows in place without ids");
+    let lost = run(true, false).0;
+    assert!(lost < rows / 10, "reordered rows without ids: {lost} of {rows} reused");
+}
+
 /// What a model remembers from one mesh is not reused on another: the same spheres, first on a
 /// box, then on a graded box of the same cell count (so that cell numbers and positions look
 /// alike), give the graded box's own maps.
@@ -789,7 +848,7 @@ fn a_model_moved_to_another_mesh_locates_afresh() {
     let (a, b) = (PolyMesh::structured_box(Vec3::zeros(), Vec3::new(size[0], size[1], size[2]), [4, 8, 4]).unwrap(), graded_box(size, [4, 8, 4]));
     let model = Divided::new(0.3).unwrap();
     let c = cloud(300, [0.0; 3], size, 3e-4, 23);
-    let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None };
+    let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None, id: None };
     let (mut map, mut fresh) = (SphereCellMap::default(), SphereCellMap::default());
     for mesh in [&a, &b] {
         let loc = CellLocator::new(mesh);
@@ -826,7 +885,7 @@ fn rows_split_between_threads_give_the_same_map() {
         }
         let mut cells = vec![None; c.r.len()];
         loc.locate_many(&c.x, &mut cells);
-        let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None };
+        let sph = Spheres { x: &c.x, v: &c.v, r: &c.r, volume_scale: None, id: None };
         pool.install(|| split.distribute(&mesh, &loc, &sph, &cells, &mut a));
         rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| single.distribute(&mesh, &loc, &sph, &cells, &mut b));
         split.distribute_afresh(&loc, &sph, &cells, &mut fresh);

@@ -153,7 +153,7 @@ mod tests {
     fn weights(m: &PolyMesh, x: [f64; 3]) -> Vec<(usize, f64)> {
         let loc = CellLocator::new(m);
         let cells = vec![loc.locate(x)];
-        let s = Spheres { x: &[x], v: &[[0.0; 3]], r: &[1e-4], volume_scale: None };
+        let s = Spheres { x: &[x], v: &[[0.0; 3]], r: &[1e-4], volume_scale: None, id: None };
         let mut map = SphereCellMap::default();
         Trilinear::new(0.1).unwrap().distribute(m, &loc, &s, &cells, &mut map);
         let (c, w) = map.sphere(0);
@@ -214,7 +214,7 @@ mod tests {
         let model = Trilinear::new(1e-3).unwrap();
         let mut map = SphereCellMap::default();
         let mut out = VoidFractionFields::default();
-        let rep = model.compute(&m, &loc, &Spheres { x: &x, v: &v, r: &r, volume_scale: None }, &cells, &mut map, &mut out).unwrap();
+        let rep = model.compute(&m, &loc, &Spheres { x: &x, v: &v, r: &r, volume_scale: None, id: None }, &cells, &mut map, &mut out).unwrap();
         let solid: f64 = r.iter().map(|r| crate::voidfraction::sphere_volume(*r)).sum();
         let deposited: f64 = out.eps.iter().zip(m.cell_volumes()).map(|(e, v)| (1.0 - e) * v).sum();
         assert_eq!(rep.clamped_cells, 0);
