@@ -358,10 +358,11 @@ pub struct CouplingSpec {
     /// which may pour and settle a bed.
     #[serde(default = "default_startup_timeout")]
     pub startup_timeout_s: f64,
-    /// How the two codes take turns: "sequential" (DEM interval, coupling, CFD step, as CFDEM) or
-    /// "concurrent" (the DEM's next interval runs beside the CFD step, on another core; the fluid
-    /// then sees the particles of one coupling interval before, see the README for its measured
-    /// cost).
+    /// How the two codes take turns: "sequential" (DEM interval, coupling, CFD step, as CFDEM),
+    /// "overlapped" (the same data flow, with the DEM's next interval started beside the CFD
+    /// step, which does not feed it: the sequential results, bit for bit, both codes busy at
+    /// once), or "concurrent" (the DEM's next interval beside the CFD step, with the fluid fed
+    /// by the particles of one coupling interval before; see the README for its measured cost).
     #[serde(default)]
     pub scheme: Scheme,
     /// The fluid velocity at a sphere with or without the sphere's own disturbance: "off" (the
@@ -443,6 +444,7 @@ pub enum Scheme {
     #[default]
     Sequential,
     Concurrent,
+    Overlapped,
 }
 
 /// What the drag sees of a sphere's own disturbance of the fluid.

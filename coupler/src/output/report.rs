@@ -96,6 +96,10 @@ pub struct RunReport {
     pub status: Status,
     pub error: Option<String>,
     pub coupling_steps: u64,
+    /// Of those, the steps whose CFD step ran beside the DEM's next interval (coupling.scheme
+    /// = "overlapped"; the others stayed sequential for a resume state at the fluid's write).
+    #[serde(default)]
+    pub overlapped_steps: u64,
     pub simulated_time: f64,
     pub dt_cfd: f64,
     pub dt_dem: f64,

@@ -19,6 +19,7 @@ mod finite;
 mod fluid_peer;
 pub mod fluid_ranks;
 mod fluid_start;
+mod fluid_writes;
 mod heartbeat;
 mod monitors;
 pub mod mpi_hosts;
@@ -123,6 +124,7 @@ pub fn run_case(case: &Case, opts: &RunOptions, mut on_step: impl FnMut(&StepInf
         status: Status::Running,
         error: None,
         coupling_steps: 0,
+        overlapped_steps: 0,
         simulated_time: 0.0,
         dt_cfd: 0.0,
         dt_dem: 0.0,
@@ -243,7 +245,7 @@ fn drive(
     // turns), both codes' in the concurrent one.
     let busy = match spec.coupling.scheme {
         crate::case::Scheme::Sequential => spec.dem.ranks.max(spec.fluid.ranks),
-        crate::case::Scheme::Concurrent => spec.dem.ranks + spec.fluid.ranks,
+        crate::case::Scheme::Concurrent | crate::case::Scheme::Overlapped => spec.dem.ranks + spec.fluid.ranks,
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let hang = HangPolicy::with_floor(spec.coupling.timeout_s, startup, crate::peer::hang_floor_for(busy, cores));
@@ -545,12 +547,19 @@ fn drive(
         true => dir.fluid.join("processor0"),
         false => dir.fluid.clone(),
     };
-    if spec.coupling.scheme == Scheme::Concurrent && !concurrent {
-        report.translations.push("coupling.scheme = \"concurrent\": OpenFOAM does not run, so there is nothing to overlap (sequential)".into());
+    if spec.coupling.scheme != Scheme::Sequential && fluid.is_none() {
+        report.translations.push(format!("coupling.scheme = {:?}: OpenFOAM does not run, so there is nothing to overlap (sequential)", spec.coupling.scheme));
     }
+    let overlapped = spec.coupling.scheme == Scheme::Overlapped && fluid.is_some();
+    let fluid_writes = fluid_writes::FluidWrites::read(&dir.fluid, t0);
+    // Overlapped: the DEM's interval k+1 was started beside CFD step k.
+    let mut dem_ahead = false;
     for k in k0..steps {
         let mut wrote = false;
-        if concurrent {
+        if dem_ahead {
+            timed(&mut timers.dem, || dem.finish_step(interrupt))?;
+            dem_ahead = false;
+        } else if concurrent {
             // DEM interval k+1 beside CFD step k: both got their inputs from the last compute,
             // so the fluid sees the particles of one interval before (its measured cost: README).
             timed(&mut timers.dem, || dem.start_step(k))?;
@@ -580,6 +589,17 @@ fn drive(
         });
         check_dem(&dem, Writer::Tandem, &dem_label, dem_time, &|r| sphere_name(&particles, r))?;
         if !concurrent {
+            // Overlapped: interval k+1 takes the forces just written and nothing from CFD step
+            // k, so it can run beside it; not where a resume state may be taken at this step's
+            // write (its LIGGGHTS restart must be at the fluid's time).
+            let index = ((dem_time + 0.5 * dt_cfd) / dt_cfd) as u64;
+            let state_here = checkpoints.due(k + 1 == steps) && fluid_writes.may_write(index, dem_time - dt_cfd, dt_cfd);
+            if overlapped && k + 1 < steps && !state_here {
+                run_dem_commands(&spec.dem.commands, k, steps, &mut dem, timers, interrupt)?;
+                timed(&mut timers.dem, || dem.start_step(k + 1))?;
+                dem_ahead = true;
+                report.overlapped_steps += 1;
+            }
             match fluid.as_mut() {
                 Some(fluid) => (time, wrote) = step_fluid(fluid, k, interrupt, timers, &mut fluid_copy, &mut fluid_state, dem_time, &|r| cell_name(&coupling, r))?,
                 None => time = t0 + (k + 1 - k0) as f64 * dt_cfd,
@@ -594,17 +614,15 @@ fn drive(
         if (every > 0 && (k + 1) % every == 0) || k + 1 == steps {
             write_vtk(&vtk_dir, k + 1, time, &particles, coupling.particle_forces())?;
         }
-        for c in &spec.dem.commands {
-            if c.every > 0 && (k + 1) % c.every == 0 && k + 1 != steps {
-                timed(&mut timers.dem, || dem.execute(&c.command, interrupt))?;
-            }
+        if !dem_ahead {
+            run_dem_commands(&spec.dem.commands, k, steps, &mut dem, timers, interrupt)?;
         }
         report.coupling_steps = k + 1;
         report.simulated_time = time;
         report.spheres = particles.len() as u64;
         report.spheres_outside_mesh = stats.outside_mesh as u64;
         report.particles = accounting.counts;
-        if wrote && checkpoints.due(k + 1 == steps) {
+        if wrote && !dem_ahead && checkpoints.due(k + 1 == steps) {
             // The fluid wrote a time directory: save the rest of the state at that time (at
             // the end too: `--resume --until` runs a completed run on from there).
             let state = SavedState {
@@ -651,6 +669,17 @@ fn drive(
 }
 
 const FLUID_LABEL: &str = "OpenFOAM (tandemPisoFoam)";
+
+/// The case's DEM commands due after coupling step `k` (not after the last: those run at the
+/// end), before the DEM's next interval.
+fn run_dem_commands(commands: &[crate::case::DemCommand], k: u64, steps: u64, dem: &mut Ranks, timers: &mut StageTimers, interrupt: Option<&'static AtomicBool>) -> Result<(), RunError> {
+    for c in commands {
+        if c.every > 0 && (k + 1) % c.every == 0 && k + 1 != steps {
+            timed(&mut timers.dem, || dem.execute(&c.command, interrupt))?;
+        }
+    }
+    Ok(())
+}
 
 /// `spec` as mpirun starts it on `ranks` ranks with `args`: the code's hostfile and forwarded
 /// variables, its ranks' shared-memory files in a directory of the run's own (held in `scratch`,
