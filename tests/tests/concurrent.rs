@@ -6,7 +6,8 @@
 //! - "overlapped" keeps the sequential data flow (the interval takes forces that the CFD step
 //!   does not feed), so its run is the sequential one bit for bit: series.csv, the particle
 //!   VTK files and the fluid fields byte for byte. It stays sequential only where a resume
-//!   state is saved (the first fluid write, and the last step).
+//!   state is saved (the first fluid write, and the last step). It is the default ("auto")
+//!   where each code has a core.
 
 use tandem_tests::*;
 
@@ -44,4 +45,17 @@ fn concurrent_settling_lags_the_fluid_and_overlapped_settling_is_the_sequential_
         let name = format!("CFD/0.15/{field}");
         assert_eq!(text(sequential, &name), text(overlapped, &name), "{name}");
     }
+
+    // The default ("auto") overlaps when there is a core for each code, and says so.
+    let case = tutorial_copy("scheme-auto", "settling", "case.toml", &[]);
+    let out = root_of(&case).join("run");
+    let (o, t) = run(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plain"]);
+    assert!(o.status.success(), "{t}");
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chosen = if cores >= 2 { "overlapped" } else { "sequential" };
+    let r = report(&out);
+    let said = format!("coupling.scheme = \"auto\" -> \"{chosen}\" (1 + 1 ranks on {cores} cores)");
+    assert!(r["translations"].as_array().unwrap().iter().any(|l| l.as_str() == Some(said.as_str())), "{said} not in {}", r["translations"]);
+    assert_eq!(r["overlapped_steps"], if cores >= 2 { 148 } else { 0 });
+    assert_eq!(text(sequential, "series.csv"), text(&out, "series.csv"), "series.csv of the default scheme");
 }

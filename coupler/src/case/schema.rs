@@ -358,7 +358,9 @@ pub struct CouplingSpec {
     /// which may pour and settle a bed.
     #[serde(default = "default_startup_timeout")]
     pub startup_timeout_s: f64,
-    /// How the two codes take turns: "sequential" (DEM interval, coupling, CFD step, as CFDEM),
+    /// How the two codes take turns: "auto" (the default: "overlapped" when the machine has a
+    /// core for every rank of both codes, else "sequential"), "sequential" (DEM interval,
+    /// coupling, CFD step, as CFDEM),
     /// "overlapped" (the same data flow, with the DEM's next interval started beside the CFD
     /// step, which does not feed it: the sequential results, bit for bit, both codes busy at
     /// once), or "concurrent" (the DEM's next interval beside the CFD step, with the fluid fed
@@ -441,10 +443,33 @@ impl TransportSpec {
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
+    /// "overlapped" when a core is free for each rank of both codes, else "sequential".
     #[default]
+    Auto,
     Sequential,
     Concurrent,
     Overlapped,
+}
+
+impl Scheme {
+    /// The case-file word.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Auto => "auto",
+            Scheme::Sequential => "sequential",
+            Scheme::Concurrent => "concurrent",
+            Scheme::Overlapped => "overlapped",
+        }
+    }
+
+    /// The scheme a run uses with `ranks` (both codes') on `cores`.
+    pub fn resolve(self, ranks: usize, cores: usize) -> Scheme {
+        match self {
+            Scheme::Auto if ranks <= cores => Scheme::Overlapped,
+            Scheme::Auto => Scheme::Sequential,
+            s => s,
+        }
+    }
 }
 
 /// What the drag sees of a sphere's own disturbance of the fluid.

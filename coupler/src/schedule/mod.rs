@@ -241,13 +241,14 @@ fn drive(
     let interrupt = opts.interrupt;
     let spec = &case.spec;
     let startup = Duration::from_secs_f64(spec.coupling.startup_timeout_s);
-    // Busy at once: one code's ranks in the sequential scheme (the codes and the coupler take
-    // turns), both codes' in the concurrent one.
-    let busy = match spec.coupling.scheme {
-        crate::case::Scheme::Sequential => spec.dem.ranks.max(spec.fluid.ranks),
-        crate::case::Scheme::Concurrent | crate::case::Scheme::Overlapped => spec.dem.ranks + spec.fluid.ranks,
-    };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let scheme = spec.coupling.scheme.resolve(spec.dem.ranks + spec.fluid.ranks, cores);
+    // Busy at once: one code's ranks in the sequential scheme (the codes and the coupler take
+    // turns), both codes' when they overlap.
+    let busy = match scheme {
+        Scheme::Sequential => spec.dem.ranks.max(spec.fluid.ranks),
+        _ => spec.dem.ranks + spec.fluid.ranks,
+    };
     let hang = HangPolicy::with_floor(spec.coupling.timeout_s, startup, crate::peer::hang_floor_for(busy, cores));
 
     if resume.is_none() {
@@ -263,6 +264,9 @@ fn drive(
             let mut scripts = vec![dir.dem_script.clone()];
             scripts.extend(spec.dem.init_script.as_ref().map(|i| dir.dem.join(i.file_name().unwrap_or_default())));
             report.translations.extend(crate::rundir::rebuild_clump_templates(&dir.dem, &scripts, f).map_err(RunError::Model)?);
+        }
+        if spec.coupling.scheme == Scheme::Auto {
+            report.translations.push(format!("coupling.scheme = \"auto\" -> \"{}\" ({} + {} ranks on {cores} cores)", scheme.name(), spec.dem.ranks, spec.fluid.ranks));
         }
     }
     let _ = report.write(&dir.root);
@@ -540,17 +544,17 @@ fn drive(
     let loop_start = Instant::now();
     let mut last_report = loop_start;
     let mut time = t0;
-    let concurrent = spec.coupling.scheme == Scheme::Concurrent && fluid.is_some();
+    let concurrent = scheme == Scheme::Concurrent && fluid.is_some();
     // A decomposed fluid writes its time directories in processor<r>/ (rebuilt at the end, or
     // by a resume).
     let fluid_times = match fluid.as_ref().is_some_and(|f| f.is_decomposed()) {
         true => dir.fluid.join("processor0"),
         false => dir.fluid.clone(),
     };
-    if spec.coupling.scheme != Scheme::Sequential && fluid.is_none() {
-        report.translations.push(format!("coupling.scheme = {:?}: OpenFOAM does not run, so there is nothing to overlap (sequential)", spec.coupling.scheme));
+    if !matches!(spec.coupling.scheme, Scheme::Sequential | Scheme::Auto) && fluid.is_none() {
+        report.translations.push(format!("coupling.scheme = \"{}\": OpenFOAM does not run, so there is nothing to overlap (sequential)", spec.coupling.scheme.name()));
     }
-    let overlapped = spec.coupling.scheme == Scheme::Overlapped && fluid.is_some();
+    let overlapped = scheme == Scheme::Overlapped && fluid.is_some();
     let fluid_writes = fluid_writes::FluidWrites::read(&dir.fluid, t0);
     // Overlapped: the DEM's interval k+1 was started beside CFD step k.
     let mut dem_ahead = false;
