@@ -6,7 +6,8 @@
 #   steps x 50 DEM steps), from the same init pour;
 # - OpenFOAM alone: tandemPisoFoam without a channel on the case's mesh (eps = 1, no particles),
 #   200 steps of 5e-4 s;
-# - tandem: `tandem run` of the imported case (as scripts/side-by-side-ergun.sh), coupled part.
+# - tandem: `tandem run` of the imported case (as scripts/side-by-side-ergun.sh), coupled part,
+#   with the default scheme (auto: overlapped on 2 cores) and with coupling.scheme = "sequential".
 # Two more LIGGGHTS runs split the gap: with the coupled script's per-10-step thermo and print
 # kept (a reduce over the contact force standing in for the drag property), and the same in 200
 # chunks of `run 50 pre no post no` as a coupled run (and native CFDEM) runs it.
@@ -55,6 +56,7 @@ PY
 (cd "$work/case/CFD" && blockMesh > log.blockMesh)
 "$tandem" import-cfdem "$work/case" --out "$work/case.toml" > /dev/null
 sed -i '/^init_script\s*=/d' "$work/case.toml"
+sed 's/^scheme\s*=.*/scheme = "sequential"/' "$work/case.toml" > "$work/case-sequential.toml"
 
 for s in $(seq 1 "$sets"); do
     # Beside DEM/: the script's paths are ../DEM/...
@@ -64,16 +66,19 @@ for s in $(seq 1 "$sets"); do
     rm -rf "$work/f$s" && cp -r "$work/case/CFD" "$work/f$s"
     t2=$(secs); (cd "$work/f$s" && "$repo/build/bin/tandemPisoFoam" > log.alone); t3=$(secs)
     "$tandem" run "$work/case.toml" --out "$work/t$s" --plain > "$work/t$s.log" 2>&1
-    python3 - "$work/t$s/run.json" "$t0" "$t1" "$t2" "$t3" "$work/case/alone$s" "$work/t$s/log.liggghts-screen" <<'PY'
+    "$tandem" run "$work/case-sequential.toml" --out "$work/s$s" --plain > "$work/s$s.log" 2>&1
+    python3 - "$work/t$s/run.json" "$t0" "$t1" "$t2" "$t3" "$work/case/alone$s" "$work/t$s/log.liggghts-screen" "$work/s$s/run.json" <<'PY'
 import json, re, sys
 def loops(p):
     return sum(float(m.group(1)) for m in re.finditer(r"Loop time of ([0-9.eE+-]+)", open(p, errors="replace").read()))
 a = sys.argv[6]
 print(f"LIGGGHTS run loops: alone {loops(a + '/log.alone'):.1f} s, with the output {loops(a + '/log.alone_out'):.1f} s, and in 200 chunks {loops(a + '/log.alone_chunks'):.1f} s; in the coupled run {loops(sys.argv[7]):.1f} s")
-r = json.load(open(sys.argv[1]))
-w = r["wall_seconds"]
 l, f = float(sys.argv[3]) - float(sys.argv[2]), float(sys.argv[5]) - float(sys.argv[4])
-coupled = w["total"] - w["setup"]
-print(f"LIGGGHTS alone {l:.1f} s + OpenFOAM alone {f:.1f} s = {l + f:.1f} s; tandem serial coupled part {coupled:.1f} s (dem {w['dem']:.1f}, cfd {w['cfd']:.1f}, coupling {w['coupling']:.2f}, exchange {w['exchange']:.2f}) = {coupled / (l + f):.3f}x")
+for run in (sys.argv[1], sys.argv[8]):
+    r = json.load(open(run))
+    w = r["wall_seconds"]
+    coupled = w["total"] - w["setup"]
+    scheme = f"{r['spec']['coupling']['scheme']}, {r.get('overlapped_steps', 0)} steps overlapped"
+    print(f"LIGGGHTS alone {l:.1f} s + OpenFOAM alone {f:.1f} s = {l + f:.1f} s; tandem serial ({scheme}) coupled part {coupled:.1f} s (dem {w['dem']:.1f}, cfd {w['cfd']:.1f}, coupling {w['coupling']:.2f}, exchange {w['exchange']:.2f}) = {coupled / (l + f):.3f}x")
 PY
 done

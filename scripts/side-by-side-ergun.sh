@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # ErgunTestMPI side by side on this machine, one run after the other, same inputs: native
 # CFDEMcoupling-PUBLIC (cfdemSolverPiso; build it with ../shared/tools/native-cfdem/build.sh) serial
-# and on 2 ranks, tandem serial, with LIGGGHTS on 2 ranks (dem.ranks = 2) and with both codes on 2
-# ranks (dem.ranks = 2, fluid.ranks = 2). Every run starts from the same init pour (one serial
+# and on 2 ranks, tandem serial (the default scheme, "auto": overlapped on 2 cores, and
+# "sequential"), with LIGGGHTS on 2 ranks (dem.ranks = 2; auto: sequential, and overlapped) and
+# with both codes on 2 ranks (dem.ranks = 2, fluid.ranks = 2). Every run starts from the same init pour (one serial
 # pour, its restart copied to each run); the coupled part is timed.
 # Usage: scripts/side-by-side-ergun.sh [WORK_DIR]   (needs an idle machine: timings are wall time)
 # TANDEM_ONLY=1 skips the native runs.
@@ -40,16 +41,18 @@ native() { # name ranks
     t1=$(secs)
     python3 -c "print(f'native   {\"$1\":<10} coupled part {$t1 - $t0:7.1f} s')"
 }
-tandem_run() { # name dem_ranks [fluid_ranks]
+tandem_run() { # name dem_ranks [fluid_ranks] [scheme]
     prepare "$1" "$2"
     local d=$work/$1
     # The pour is done: the case's init script is left out so both codes start from the same bed.
     "$tandem" import-cfdem "$d" --out "$d/case.toml" > /dev/null
-    python3 - "$d/case.toml" "$2" "${3:-1}" <<'PY'
+    python3 - "$d/case.toml" "$2" "${3:-1}" "${4:-}" <<'PY'
 import re, sys
-p, ranks, fluid_ranks = sys.argv[1], sys.argv[2], sys.argv[3]
+p, ranks, fluid_ranks, scheme = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
 s = open(p).read()
 s = re.sub(r'(?m)^init_script\s*=.*\n', '', s)
+if scheme:
+    s = re.sub(r'(?m)^scheme\s*=.*$', f'scheme = "{scheme}"', s)
 want = {'[dem]': ranks, '[fluid]': fluid_ranks}
 out, section = [], None
 for line in s.splitlines():
@@ -71,7 +74,8 @@ r = json.load(open(sys.argv[2]))
 w, stages = r["wall_seconds"], r.get("coupling_stages", {})
 coupled = w["total"] - w["setup"]
 share = (w["coupling"] + w["exchange"]) / w["total"]
-print(f"tandem   {sys.argv[1]:<10} coupled part {coupled:7.1f} s = dem {w['dem']:.1f} + cfd {w['cfd']:.1f} + coupling {w['coupling']:.2f} + exchange {w['exchange']:.2f} (setup {w['setup']:.1f}, total {w['total']:.1f}; coupling+exchange {100 * share:.1f} % of the total; void fraction {stages.get('void_fraction', 0):.2f} s)")
+scheme = r["spec"]["coupling"]["scheme"]
+print(f"tandem   {sys.argv[1]:<10} coupled part {coupled:7.1f} s ({scheme}, {r.get('overlapped_steps', 0)} of {r['coupling_steps']} steps overlapped) = dem {w['dem']:.1f} + cfd {w['cfd']:.1f} + coupling {w['coupling']:.2f} + exchange {w['exchange']:.2f} (setup {w['setup']:.1f}, total {w['total']:.1f}; coupling+exchange {100 * share:.1f} % of the total; void fraction {stages.get('void_fraction', 0):.2f} s)")
 PY
 }
 if [ -z "${TANDEM_ONLY:-}" ]; then
@@ -79,5 +83,7 @@ if [ -z "${TANDEM_ONLY:-}" ]; then
     native native2 2
 fi
 tandem_run tandem1 1
+tandem_run tandem1seq 1 1 sequential
 tandem_run tandem2 2
+tandem_run tandem2ov 2 1 overlapped
 tandem_run tandem22 2 2
