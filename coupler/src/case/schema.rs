@@ -620,6 +620,18 @@ mod tests {
     }
 
     #[test]
+    fn auto_overlaps_only_where_every_rank_has_a_core() {
+        use super::Scheme::*;
+        assert_eq!(Auto.resolve(2, 2), Overlapped);
+        assert_eq!(Auto.resolve(3, 2), Sequential);
+        assert_eq!(Sequential.resolve(2, 8), Sequential);
+        assert_eq!(Concurrent.resolve(4, 2), Concurrent);
+        for s in [Auto, Sequential, Concurrent, Overlapped] {
+            assert_eq!(serde_json::to_value(s).unwrap(), s.name(), "the case-file word");
+        }
+    }
+
+    #[test]
     fn an_unbounded_limit_reads_back_from_json_and_toml() {
         for x in [f64::INFINITY, 1e10, 0.5] {
             let json = serde_json::to_string(&Limit { x }).unwrap();
