@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-//! Void fraction (fluid volume fraction) and particle velocity per cell.
+//! Void fraction (fluid volume fraction) per cell and at each sphere.
 //!
 //! A model only decides *where* each sphere's volume goes: it fills a [`SphereCellMap`], a CSR list
 //! of (cell, weight) pairs per sphere with the weights the fractions of the sphere's volume given
-//! to each cell. Everything downstream (eps, Us, the eps each sphere sees, clamping, bookkeeping)
+//! to each cell. Everything downstream (eps, the eps each sphere sees, clamping, bookkeeping)
 //! is shared in [`accumulate`]. That is what lets "divided" (29 satellite points, each located,
 //! weight 1/29 each) and "big particle" (volume spread over the overlapped cells) be added as
 //! one file each without touching the rest.
@@ -26,6 +26,7 @@ pub use sampling::PointSampled;
 pub use trilinear::Trilinear;
 
 use crate::mesh::{CellLocator, PolyMesh};
+use rayon::prelude::*;
 
 #[derive(Debug, thiserror::Error)]
 pub enum VoidFractionError {
@@ -76,7 +77,7 @@ impl Spheres<'_> {
             None => v,
         }
     }
-    fn check(&self) -> Result<(), VoidFractionError> {
+    pub fn check(&self) -> Result<(), VoidFractionError> {
         let n = self.r.len();
         let scale = self.volume_scale.map_or(n, |s| s.len());
         let ids = self.id.map_or(n, |s| s.len());
@@ -145,8 +146,6 @@ impl SphereCellMap {
 pub struct VoidFractionFields {
     /// Fluid volume fraction per cell, clamped to >= eps_min.
     pub eps: Vec<f64>,
-    /// Volume-weighted particle velocity per cell (zero where there are no particles).
-    pub us: Vec<[f64; 3]>,
     /// Solid volume deposited per cell (before clamping), m^3.
     pub solid_volume: Vec<f64>,
     /// The eps each sphere sees: weighted mean of eps over its cells; 1 for a lost sphere.
@@ -156,7 +155,6 @@ pub struct VoidFractionFields {
 impl VoidFractionFields {
     pub fn resize(&mut self, n_cells: usize, n_spheres: usize) {
         self.eps.resize(n_cells, 1.0);
-        self.us.resize(n_cells, [0.0; 3]);
         self.solid_volume.resize(n_cells, 0.0);
         self.sphere_eps.resize(n_spheres, 1.0);
     }
@@ -195,7 +193,7 @@ pub trait VoidFractionModel: Send + Sync {
         map: &mut SphereCellMap,
     );
 
-    /// Distribute, then accumulate eps, Us and the per-sphere eps into `out`.
+    /// Distribute, then accumulate eps and the per-sphere eps into `out`.
     fn compute(
         &self,
         mesh: &PolyMesh,
@@ -244,7 +242,11 @@ pub fn sphere_volume(r: f64) -> f64 {
     4.0 / 3.0 * std::f64::consts::PI * r * r * r
 }
 
-/// Turns a filled map into eps, Us (volume weighted) and per-sphere eps.
+/// Spheres per thread below which a split of a per-sphere loop costs more than it saves.
+const PAR_MIN_SPHERES: usize = 2048;
+
+/// Turns a filled map into eps and per-sphere eps (the fluid's particle velocity Us is the
+/// drag-weighted one of the exchange stage).
 pub fn accumulate(
     mesh: &PolyMesh,
     spheres: &Spheres<'_>,
@@ -263,7 +265,6 @@ pub fn accumulate(
     }
     out.resize(nc, ns);
     out.solid_volume.iter_mut().for_each(|v| *v = 0.0);
-    out.us.iter_mut().for_each(|u| *u = [0.0; 3]);
     let mut rep = VoidFractionReport {
         min_eps_unclamped: 1.0,
         ..Default::default()
@@ -275,15 +276,8 @@ pub fn accumulate(
             rep.lost_spheres += 1;
         }
         let mut placed = 0.0;
-        let v = spheres.v[i];
         for (&c, &w) in cells.iter().zip(weights) {
-            let dv = w * vp;
-            let c = c as usize;
-            out.solid_volume[c] += dv;
-            let u = &mut out.us[c];
-            u[0] += dv * v[0];
-            u[1] += dv * v[1];
-            u[2] += dv * v[2];
+            out.solid_volume[c as usize] += w * vp;
             placed += w;
         }
         rep.deposited_volume += placed * vp;
@@ -292,12 +286,6 @@ pub fn accumulate(
     let vols = mesh.cell_volumes();
     for c in 0..nc {
         let vs = out.solid_volume[c];
-        if vs > 0.0 {
-            let u = &mut out.us[c];
-            u[0] /= vs;
-            u[1] /= vs;
-            u[2] /= vs;
-        }
         let e = 1.0 - vs / vols[c];
         rep.min_eps_unclamped = rep.min_eps_unclamped.min(e);
         out.eps[c] = if e < eps_min {
@@ -307,15 +295,17 @@ pub fn accumulate(
             e
         };
     }
-    for i in 0..ns {
+    // Each sphere's mean is its own: split between threads, the same bits as serial.
+    let eps = &out.eps;
+    out.sphere_eps.par_iter_mut().enumerate().with_min_len(PAR_MIN_SPHERES).for_each(|(i, out)| {
         let (cells, weights) = map.sphere(i);
         let (mut sw, mut se) = (0.0, 0.0);
         for (&c, &w) in cells.iter().zip(weights) {
             sw += w;
-            se += w * out.eps[c as usize];
+            se += w * eps[c as usize];
         }
-        out.sphere_eps[i] = if sw > 0.0 { se / sw } else { 1.0 };
-    }
+        *out = if sw > 0.0 { se / sw } else { 1.0 };
+    });
     Ok(rep)
 }
 

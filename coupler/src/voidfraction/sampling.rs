@@ -160,9 +160,15 @@ struct Part {
     planes: Vec<u32>,
 }
 
-/// Rows per worker below which splitting costs more than it saves (a reused row is ~50 ns, a
-/// located one ~1 us; waking a worker ~10-50 us).
-const MIN_ROWS_PER_PART: usize = 2048;
+/// Rows per part below which splitting costs more than it saves (a reused row is ~50 ns, a
+/// located one ~1 us; handing out a part ~1 us, waking a worker ~10-50 us).
+const MIN_ROWS_PER_PART: usize = 1024;
+
+/// Parts per thread: a moving region of the bed (a spout, the top of a bed) makes some rows
+/// 20x dearer than others, so equal halves leave one thread waiting for the other; smaller
+/// parts are taken by whichever thread is free (ErgunTestMPI on 2 threads: 948 against 609
+/// profile samples in the two halves).
+const PARTS_PER_THREAD: usize = 4;
 
 /// What every row's computation reads.
 struct Inputs<'a> {
@@ -207,7 +213,10 @@ pub(super) fn distribute_points(
     std::mem::swap(map, &mut l.map);
     l.order.update(spheres.id, ns);
     l.next.resize(ns);
-    let workers = rayon::current_num_threads().min(ns / MIN_ROWS_PER_PART).max(1);
+    let workers = match rayon::current_num_threads() {
+        1 => 1,
+        t => (t * PARTS_PER_THREAD).min(ns / MIN_ROWS_PER_PART).max(1),
+    };
     l.parts.resize_with(workers, Part::default);
     let prev = Previous { map: &l.map, rows: &l.rows, order: &l.order };
     let rows = l.next.view();

@@ -78,7 +78,7 @@ fn centre_conserves_particle_volume() {
 }
 
 #[test]
-fn centre_on_graded_fixture_and_us_average() {
+fn centre_on_graded_fixture_conserves_and_sees_its_cell() {
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/mesh/distorted_binary");
     let mesh = PolyMesh::read_case(&dir).unwrap();
@@ -112,25 +112,6 @@ fn centre_on_graded_fixture_and_us_average() {
         .map(|(e, v)| (1.0 - e) * v)
         .sum();
     assert!((mapped - inside).abs() / inside < 1e-12);
-    // Us: volume-weighted velocity of the spheres in each cell, by brute force.
-    for cell in 0..mesh.n_cells() {
-        let (mut vs, mut m) = (0.0, [0.0; 3]);
-        for (i, ci) in cells.iter().enumerate() {
-            if *ci == Some(cell) {
-                let v = sphere_volume(c.r[i]);
-                vs += v;
-                (0..3).for_each(|k| m[k] += v * c.v[i][k]);
-            }
-        }
-        let expect = if vs > 0.0 {
-            m.map(|x| x / vs)
-        } else {
-            [0.0; 3]
-        };
-        for k in 0..3 {
-            assert!((out.us[cell][k] - expect[k]).abs() < 1e-14, "cell {cell}");
-        }
-    }
     for (i, ci) in cells.iter().enumerate() {
         let e = ci.map_or(1.0, |c| out.eps[c]);
         assert_eq!(out.sphere_eps[i], e);
