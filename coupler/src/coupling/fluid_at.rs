@@ -15,6 +15,13 @@ use crate::mesh::{GaussGradient, PolyMesh};
 use crate::voidfraction::SphereCellMap;
 use std::collections::HashMap;
 
+/// Cells per thread below which a split costs more than it saves (a cell's gradient and
+/// range is ~0.1 us).
+const PAR_MIN_CELLS: usize = 512;
+
+/// One cell's gradient of U and the range of U over it and its face neighbours.
+type Prepared = ([[f64; 3]; 3], [f64; 3], [f64; 3]);
+
 /// Per-sphere fluid quantities gathered for the listed non-drag forces (centre-cell values).
 #[derive(Debug, Default)]
 pub(super) struct AtSpheres {
@@ -37,6 +44,9 @@ pub(super) struct FluidAt {
     /// that hold a sphere's centre are), and this step's number.
     prepared: Vec<u32>,
     step: u32,
+    /// This step's cells to prepare, and their gradient and range (scratch, reused).
+    todo: Vec<u32>,
+    prepared_values: Vec<Prepared>,
     /// Range of U over each cell and its face neighbours (limits the linear reconstruction).
     u_lo: Vec<[f64; 3]>,
     u_hi: Vec<[f64; 3]>,
@@ -81,6 +91,8 @@ impl FluidAt {
             grad_u: vec![],
             prepared: vec![],
             step: 0,
+            todo: vec![],
+            prepared_values: vec![],
             u_lo: vec![],
             u_hi: vec![],
             vorticity: vec![],
@@ -93,7 +105,16 @@ impl FluidAt {
         }
     }
 
-    /// The drag's fluid velocity and viscosity at every sphere.
+    /// What [`for_drag`](Self::for_drag) needs per cell (the linear reconstruction's gradient
+    /// and limits), from the spheres' centre cells alone: it does not wait for the void fraction.
+    pub fn prepare(&mut self, mesh: &PolyMesh, f: &FluidState, cells: &[Option<usize>]) -> Result<(), CouplingError> {
+        match self.interpolation {
+            Interpolation::Linear => self.prepare_linear(mesh, f, cells),
+            Interpolation::Cell => Ok(()),
+        }
+    }
+
+    /// The drag's fluid velocity and viscosity at every sphere, after [`prepare`](Self::prepare).
     pub fn for_drag(&mut self, mesh: &PolyMesh, f: &FluidState, x: &[[f64; 3]], cells: &[Option<usize>], map: &SphereCellMap) -> Result<(), CouplingError> {
         let n = cells.len();
         self.u_cells.clear();
@@ -102,9 +123,6 @@ impl FluidAt {
         self.uf.resize(n, [0.0; 3]);
         self.nu.clear();
         self.nu.resize(n, 0.0);
-        if self.interpolation == Interpolation::Linear {
-            self.prepare_linear(mesh, f, cells)?;
-        }
         let (mut u_cells, mut uf, mut nu) = (std::mem::take(&mut self.u_cells), std::mem::take(&mut self.uf), std::mem::take(&mut self.nu));
         let this = &*self;
         // Spheres are independent (each sums its own cells in map order): same bits as serial.
@@ -156,14 +174,19 @@ impl FluidAt {
             self.prepared.fill(0);
             self.step = 1;
         }
-        let (own, nei) = (mesh.owner(), mesh.neighbour());
+        self.todo.clear();
         for &c in cells.iter().flatten() {
-            if self.prepared[c] == self.step {
-                continue;
+            if self.prepared[c] != self.step {
+                self.prepared[c] = self.step;
+                self.todo.push(c as u32);
             }
-            self.prepared[c] = self.step;
-            self.grad_u[c] = g.cell_vector_gradient(mesh, &f.u, c);
-            let (mut lo, mut hi) = (f.u[c], f.u[c]);
+        }
+        // Each cell's values are its own: split between threads, the same bits as serial.
+        let (own, nei) = (mesh.owner(), mesh.neighbour());
+        let u = &f.u;
+        let prepare = |&c: &u32| {
+            let c = c as usize;
+            let (mut lo, mut hi) = (u[c], u[c]);
             for &face in mesh.cell_faces(c) {
                 let face = face as usize;
                 if face >= nei.len() {
@@ -171,11 +194,16 @@ impl FluidAt {
                 }
                 let other = if own[face] as usize == c { nei[face] } else { own[face] } as usize;
                 for k in 0..3 {
-                    lo[k] = lo[k].min(f.u[other][k]);
-                    hi[k] = hi[k].max(f.u[other][k]);
+                    lo[k] = lo[k].min(u[other][k]);
+                    hi[k] = hi[k].max(u[other][k]);
                 }
             }
-            (self.u_lo[c], self.u_hi[c]) = (lo, hi);
+            (g.cell_vector_gradient(mesh, u, c), lo, hi)
+        };
+        self.todo.par_iter().with_min_len(PAR_MIN_CELLS).map(prepare).collect_into_vec(&mut self.prepared_values);
+        for (&c, &(grad, lo, hi)) in self.todo.iter().zip(&self.prepared_values) {
+            let c = c as usize;
+            (self.grad_u[c], self.u_lo[c], self.u_hi[c]) = (grad, lo, hi);
         }
         Ok(())
     }

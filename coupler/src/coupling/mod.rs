@@ -372,13 +372,42 @@ impl Coupling {
         }
         self.cell.resize(n, None);
         let outside = timed(&mut t.locate, || self.locator.par_locate_many(&p.x, &mut self.cell));
-        let report = timed(&mut t.void_fraction, || {
-            self.void_fraction.compute(&self.mesh, &self.locator, &spheres, &self.cell, &mut self.map, &mut self.vf)
-        })?;
+        spheres.check()?;
+
+        // Two pairs of stages that do not read each other's output run side by side (rayon::join:
+        // in turn on one thread), so that a thread left idle by one's serial part or uneven split
+        // takes the other: the points' cells beside the per-cell gradients of U (both need only
+        // the centre cells), then the cells' eps beside the fluid values at each sphere (both
+        // need only the points' cells). Each stage's time is its own wall time.
+        let has_drag = self.drag.is_some();
+        let (mesh, locator, cell, model) = (&self.mesh, &self.locator, &self.cell[..], &*self.void_fraction);
+        let (map, vf, fluid_at) = (&mut self.map, &mut self.vf, &mut self.fluid_at);
+        let (t_vf, t_fluid) = (&mut t.void_fraction, &mut t.fluid_at_particles);
+        let ((), prepared) = rayon::join(
+            || timed(t_vf, || model.distribute(mesh, locator, &spheres, cell, map)),
+            || match has_drag {
+                true => timed(t_fluid, || fluid_at.prepare(mesh, f, cell)),
+                false => Ok(()),
+            },
+        );
+        prepared?;
+        let needs = self.others.needs;
+        let (report, at_spheres) = rayon::join(
+            || timed(t_vf, || voidfraction::accumulate(mesh, &spheres, map, model.eps_min(), vf)),
+            || {
+                timed(t_fluid, || {
+                    if has_drag {
+                        fluid_at.for_drag(mesh, f, &p.x, cell, map)?;
+                    }
+                    fluid_at.for_forces(mesh, needs, f, &p.id, cell)
+                })
+            },
+        );
+        let report = report?;
+        at_spheres?;
 
         self.drag_out.reset(n, drag_torque);
         if let Some(drag) = self.drag.as_mut() {
-            timed(&mut t.fluid_at_particles, || self.fluid_at.for_drag(&self.mesh, f, &p.x, &self.cell, &self.map))?;
             let sphere_eps = match self.self_induced.as_mut() {
                 Some(si) => {
                     let (fluid_at, drag_eps, vf, map, dt) = (&mut self.fluid_at, &mut self.drag_eps, &self.vf, &self.map, self.dt);
@@ -390,8 +419,6 @@ impl Coupling {
             let inp = DragInputs { spheres, cells: &self.cell, sphere_eps, fluid: &self.fluid_at, rho: self.rho, clumps: self.book.as_ref() };
             timed(&mut t.drag, || drag.compute(&inp, &mut self.drag_out))?;
         }
-        let needs = self.others.needs;
-        timed(&mut t.fluid_at_particles, || self.fluid_at.for_forces(&self.mesh, needs, f, &p.id, &self.cell))?;
 
         self.force.clear();
         self.force.resize(n, [0.0; 3]);
