@@ -2,7 +2,8 @@
 //! Errors before the run, not after it (issue 8, item 5), on the real codes and tools:
 //! - an end_time that is not a whole number of coupling steps is refused by `check` and `run`
 //!   before anything starts, naming the file, the key and the two times that would work;
-//! - a void-fraction model typo names the file and the key like every other case error;
+//! - a void-fraction model typo names the file and the key like every other case error, and so
+//!   does a coupler thread count that is not "auto" or >= 1;
 //! - a full disk: the run directory on an 8 MB tmpfs that the run's output fills, and one on a
 //!   1 MB tmpfs too small for the copies of the case; both name the file system, its free space
 //!   and the run directory. Needs root (mount); the test fails, not skips, without it.
@@ -37,6 +38,15 @@ fn a_void_fraction_model_typo_names_file_and_key() {
     let case = settling("vf-typo", &[("model = \"centre\"", "model = \"centr\"")], &[]);
     let err = one_line_case_error(&case, "void_fraction.model");
     assert!(err.contains("'centr'") && err.contains("centre, divided, bigParticle, trilinear"), "{err}");
+}
+
+#[test]
+fn a_thread_count_below_one_names_file_and_key() {
+    for (value, says) in [("0", "got 0"), ("\"all\"", "got \"all\"")] {
+        let case = settling(&format!("threads-{}", value.len()), &[("end_time = 0.15", &format!("end_time = 0.15\nthreads = {value}"))], &[]);
+        let err = one_line_case_error(&case, "coupling.threads");
+        assert!(err.contains("expected \"auto\" or a number of threads >= 1") && err.contains(says), "{err}");
+    }
 }
 
 /// A tmpfs of `size` mounted for the test, unmounted when dropped.

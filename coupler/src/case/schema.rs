@@ -427,6 +427,66 @@ pub struct CouplingSpec {
     /// or per peer as `{ fluid = "...", dem = "..." }` (an absent peer uses "shm").
     #[serde(default, skip_serializing_if = "TransportSpec::is_default")]
     pub transport: TransportSpec,
+    /// Threads of tandem's own coupling step: "auto" (the default: the cores that no code's rank
+    /// polls on while the step runs, see [`CouplerThreads::resolve`]) or a count >= 1. The
+    /// results are the same bits with any count.
+    #[serde(default, skip_serializing_if = "CouplerThreads::is_auto")]
+    pub threads: CouplerThreads,
+}
+
+/// `coupling.threads`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CouplerThreads {
+    #[default]
+    Auto,
+    Count(usize),
+}
+
+impl CouplerThreads {
+    fn is_auto(&self) -> bool {
+        *self == CouplerThreads::Auto
+    }
+
+    /// The count for a run whose codes have `ranks` ranks each on a machine of `cores` cores.
+    /// While the coupling step runs, each code's first rank sleeps on its channel and its other
+    /// ranks wait in MPI, which polls (yielding, but busy): "auto" takes the cores those polling
+    /// ranks leave, at least one.
+    pub fn resolve(self, ranks: &[usize], cores: usize) -> usize {
+        match self {
+            CouplerThreads::Count(n) => n,
+            CouplerThreads::Auto => {
+                let polling: usize = ranks.iter().map(|r| r.saturating_sub(1)).sum();
+                cores.saturating_sub(polling).max(1)
+            }
+        }
+    }
+}
+
+impl Serialize for CouplerThreads {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            CouplerThreads::Auto => s.serialize_str("auto"),
+            CouplerThreads::Count(n) => s.serialize_u64(*n as u64),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for CouplerThreads {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Count(i64),
+            Word(String),
+        }
+        let bad = |got: String| serde::de::Error::custom(format!("expected \"auto\" or a number of threads >= 1, got {got}"));
+        match Raw::deserialize(d).map_err(|_| bad("another kind of value".into()))? {
+            Raw::Count(n) if n >= 1 => Ok(CouplerThreads::Count(n as usize)),
+            Raw::Count(n) => Err(bad(n.to_string())),
+            Raw::Word(w) if w == "auto" => Ok(CouplerThreads::Auto),
+            Raw::Word(w) => Err(bad(format!("\"{w}\""))),
+        }
+    }
 }
 
 /// `coupling.transport`: one channel kind for both peers or one per peer.
@@ -663,6 +723,27 @@ mod tests {
     struct Limit {
         #[serde(with = "super::float_or_inf")]
         x: f64,
+    }
+
+    #[test]
+    fn auto_threads_are_the_cores_no_polling_rank_takes() {
+        use super::CouplerThreads::*;
+        assert_eq!(Auto.resolve(&[1, 1], 2), 2, "serial codes sleep on their channels");
+        assert_eq!(Auto.resolve(&[2, 1], 2), 1);
+        assert_eq!(Auto.resolve(&[2, 2], 2), 1, "at least one");
+        assert_eq!(Auto.resolve(&[4, 2], 16), 12);
+        assert_eq!(Count(3).resolve(&[2, 2], 2), 3);
+        #[derive(Deserialize)]
+        struct T {
+            threads: super::CouplerThreads,
+        }
+        let read = |v: &str| toml::from_str::<T>(&format!("threads = {v}")).map(|t| t.threads);
+        assert_eq!(read("\"auto\"").unwrap(), Auto);
+        assert_eq!(read("2").unwrap(), Count(2));
+        for (bad, says) in [("0", "got 0"), ("\"all\"", "got \"all\""), ("1.5", "another kind")] {
+            let e = read(bad).unwrap_err().to_string();
+            assert!(e.contains("expected \"auto\" or a number of threads >= 1") && e.contains(says), "{bad}: {e}");
+        }
     }
 
     #[test]

@@ -497,6 +497,7 @@ pub fn import_with(dir: &Path, ranks: ImportRanks) -> Result<Imported, ImportErr
             scheme: Default::default(),
             self_induced: Default::default(),
             transport: Default::default(),
+            threads: Default::default(),
         },
         void_fraction: vf,
         forces,

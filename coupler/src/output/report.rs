@@ -108,6 +108,9 @@ pub struct RunReport {
     pub wall_seconds: WallTimes,
     /// The coupling time split by pipeline stage (locate, void fraction, ...), s.
     pub coupling_stages: std::collections::BTreeMap<String, f64>,
+    /// Threads the coupling step ran on (`coupling.threads`).
+    #[serde(default)]
+    pub coupler_threads: u64,
     /// Mean exchange cost per coupling step, s.
     pub exchange_per_step: f64,
     /// Spheres outside the fluid mesh at the last step (reported, never silently dropped).

@@ -9,6 +9,7 @@
 
 mod accounting;
 mod channels;
+mod coupler_pool;
 mod dem_init;
 pub mod dem_ranks;
 mod dem_resume_script;
@@ -132,6 +133,7 @@ pub fn run_case(case: &Case, opts: &RunOptions, mut on_step: impl FnMut(&StepInf
         cells: 0,
         wall_seconds: WallTimes::default(),
         coupling_stages: Default::default(),
+        coupler_threads: 0,
         exchange_per_step: 0.0,
         spheres_outside_mesh: 0,
         particles: Default::default(),
@@ -295,6 +297,11 @@ fn drive(
     let needs_fluid = coupling.needs_fluid();
     let (fluid_channel, dem_channel) = (channels::Channel::of(case, PeerKind::Fluid)?, channels::Channel::of(case, PeerKind::Dem)?);
     let fluid_n = if needs_fluid { spec.fluid.ranks } else { 1 };
+    let (pool, threads_note) = coupler_pool::CouplerPool::new(spec.coupling.threads, &[spec.dem.ranks, fluid_n], cores);
+    if resume.is_none() {
+        report.translations.push(threads_note);
+    }
+    report.coupler_threads = pool.threads() as u64;
     if spec.fluid.ranks > 1 && !needs_fluid {
         report.translations.push(format!("fluid.ranks = {}: OpenFOAM does not run (no listed force needs the fluid)", spec.fluid.ranks));
     }
@@ -525,7 +532,7 @@ fn drive(
     match resume {
         Some(s) => coupling.restore_state(&s.coupling, &particles.id).map_err(|e| RunError::Resume(e.to_string()))?,
         None => {
-            timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state)).map_err(|e| RunError::Model(e.to_string()))?;
+            timed(&mut timers.coupling, || pool.run(|| coupling.compute(&particles, &fluid_state))).map_err(|e| RunError::Model(e.to_string()))?;
             let f = accounting.observe(t0, &particles.id, &particles.x, coupling.sphere_cells()).map_err(RunError::Model)?;
             particle_findings(case, report, f)?;
         }
@@ -583,7 +590,7 @@ fn drive(
         if let Some(bound) = speed_bound {
             diverging::check(&particles, bound, dem_time, &|r| sphere_name(&particles, r))?;
         }
-        let stats = timed(&mut timers.coupling, || coupling.compute(&particles, &fluid_state)).map_err(|e| RunError::Model(e.to_string()))?;
+        let stats = timed(&mut timers.coupling, || pool.run(|| coupling.compute(&particles, &fluid_state))).map_err(|e| RunError::Model(e.to_string()))?;
         timers.coupling_stages = coupling.stage_times();
         let f = accounting.observe(dem_time, &particles.id, &particles.x, coupling.sphere_cells()).map_err(RunError::Model)?;
         particle_findings(case, report, f)?;

@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//! The threads of tandem's own coupling step (`coupling.threads`).
+//!
+//! While the step runs the codes wait for it, so their cores are free except for the ranks that
+//! poll in MPI (see [`CouplerThreads::resolve`]). The step's stages split their spheres between
+//! rayon's threads and each sphere's arithmetic is the serial one: any count gives the same bits.
+
+use crate::case::CouplerThreads;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+pub struct CouplerPool {
+    /// None: the step runs on the caller's pool (it already has the count).
+    pool: Option<rayon::ThreadPool>,
+    threads: usize,
+}
+
+impl CouplerPool {
+    /// The pool for `wanted` threads with the codes' `ranks` on `cores` cores, and what was
+    /// decided, for run.json. "auto" takes an explicit RAYON_NUM_THREADS as the user's count
+    /// (the CLI then runs on rayon's global pool of that size).
+    pub fn new(wanted: CouplerThreads, ranks: &[usize], cores: usize) -> (CouplerPool, String) {
+        let from_env = std::env::var_os("RAYON_NUM_THREADS").is_some() && wanted == CouplerThreads::Auto;
+        let threads = match from_env {
+            true => rayon::current_num_threads(),
+            false => wanted.resolve(ranks, cores),
+        };
+        let why = match (wanted, from_env) {
+            (CouplerThreads::Count(_), _) => String::new(),
+            (CouplerThreads::Auto, true) => " (RAYON_NUM_THREADS)".to_string(),
+            (CouplerThreads::Auto, false) => {
+                let polling: usize = ranks.iter().map(|r| r.saturating_sub(1)).sum();
+                format!(" ({cores} cores, {polling} of the codes' ranks polling in MPI during the step)")
+            }
+        };
+        let word = match wanted {
+            CouplerThreads::Auto => "\"auto\"",
+            CouplerThreads::Count(_) => "set",
+        };
+        if threads == 1 && rayon::current_num_threads() == 1 {
+            return (CouplerPool { pool: None, threads }, format!("coupling.threads {word}: {threads}{why}"));
+        }
+        match rayon::ThreadPoolBuilder::new().num_threads(threads).thread_name(|i| format!("tandem-coupling-{i}")).build() {
+            Ok(pool) => (CouplerPool { pool: Some(pool), threads }, format!("coupling.threads {word}: {threads}{why}")),
+            Err(e) => {
+                let have = rayon::current_num_threads();
+                (CouplerPool { pool: None, threads: have }, format!("coupling.threads {word}: {threads}{why}, but no such pool could be built ({e}): {have}"))
+            }
+        }
+    }
+
+    /// Runs `f` (a coupling step) on the pool's threads. The other threads keep looking for
+    /// work until `f` returns instead of going to sleep in its serial parts: between two
+    /// coupling steps they sleep through the DEM's interval, and a parallel stage that has to
+    /// wake one first (tens of us on this VM) gave it ~30 % of the step's work on 2 threads.
+    pub fn run<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        let Some(pool) = &self.pool else { return f() };
+        pool.install(|| {
+            let done = AtomicBool::new(false);
+            let me = rayon::current_thread_index();
+            rayon::scope(|s| {
+                for _ in 1..self.threads {
+                    s.spawn(|_| keep_stealing(&done, me));
+                }
+                let r = f();
+                done.store(true, Ordering::Release);
+                r
+            })
+        })
+    }
+
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+}
+
+/// Runs the pool's pending jobs until `done`. On the thread running the step itself (`step`)
+/// it returns at once: that thread waiting inside the step may pick it up, and must not spin
+/// under the frame it waits for.
+fn keep_stealing(done: &AtomicBool, step: Option<usize>) {
+    if rayon::current_thread_index() == step {
+        return;
+    }
+    while !done.load(Ordering::Acquire) {
+        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+            std::hint::spin_loop();
+        }
+    }
+}
