@@ -19,11 +19,6 @@
 
 use crate::mesh::PolyMesh;
 use crate::voidfraction::SphereCellMap;
-use rayon::prelude::*;
-
-/// Cells per block below which splitting the sums costs more than it saves (each block reads
-/// every sphere's entries).
-const MIN_CELLS_PER_BLOCK: usize = 1024;
 
 use super::ForceError;
 
@@ -71,31 +66,22 @@ pub fn form_exchange(
     out.us.resize(nc, [0.0; 3]);
     out.f_explicit.clear();
     out.f_explicit.resize(nc, [0.0; 3]);
-    // Cells split into blocks, one per thread: each block's sums still run over the spheres in
-    // row order (each thread reads every sphere's entries and keeps its own cells'), so the
-    // bits do not depend on the split.
-    let blocks = rayon::current_num_threads().min(nc / MIN_CELLS_PER_BLOCK).max(1);
-    let per = nc.div_ceil(blocks).max(1);
-    let sum_block = |(b, ((ksl, us), fe)): (usize, ((&mut [f64], &mut [[f64; 3]]), &mut [[f64; 3]]))| {
-        let lo = b * per;
-        for i in 0..ns {
-            let (cells, weights) = map.sphere(i);
-            for (&c, &w) in cells.iter().zip(weights) {
-                let Some(c) = (c as usize).checked_sub(lo).filter(|c| *c < ksl.len()) else { continue };
-                let wk = w * k[i];
-                ksl[c] += wk;
+    for i in 0..ns {
+        let (cells, weights) = map.sphere(i);
+        for (&c, &w) in cells.iter().zip(weights) {
+            let c = c as usize;
+            let wk = w * k[i];
+            out.ksl[c] += wk;
+            for d in 0..3 {
+                out.us[c][d] += wk * v[i][d];
+            }
+            if let Some(f) = f_particle.get(i) {
                 for d in 0..3 {
-                    us[c][d] += wk * v[i][d];
-                }
-                if let Some(f) = f_particle.get(i) {
-                    for d in 0..3 {
-                        fe[c][d] -= w * f[d];
-                    }
+                    out.f_explicit[c][d] -= w * f[d];
                 }
             }
         }
-    };
-    out.ksl.par_chunks_mut(per).zip(out.us.par_chunks_mut(per)).zip(out.f_explicit.par_chunks_mut(per)).enumerate().for_each(sum_block);
+    }
     let vols = mesh.cell_volumes();
     for c in 0..nc {
         let sum_k = out.ksl[c];

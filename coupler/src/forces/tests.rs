@@ -97,41 +97,6 @@ fn exchange_conserves_momentum() {
     assert!(form_exchange(&mesh, &map, &k[..3], &v, &[], &mut ex).is_err());
 }
 
-#[test]
-fn exchange_sums_are_the_same_bits_split_between_threads() {
-    // 20^3 cells, 3000 spheres of 1..4 entries each in random cells: the cell blocks of 4
-    // threads must sum in the order one thread does (no tolerance).
-    let mesh = PolyMesh::structured_box(Vec3::zeros(), Vec3::new(1.0, 1.0, 1.0), [20, 20, 20]).unwrap();
-    let nc = mesh.n_cells();
-    let mut seed = 12345u64;
-    let mut next = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut map = SphereCellMap::default();
-    map.clear();
-    let (mut k, mut v, mut fe) = (vec![], vec![], vec![]);
-    for _ in 0..3000 {
-        let entries = 1 + (next() * 4.0) as usize;
-        let home = (next() * nc as f64) as usize;
-        for e in 0..entries {
-            map.push((home + e * 397) % nc, next());
-        }
-        map.end_sphere();
-        k.push(next());
-        v.push([next() - 0.5, next() - 0.5, next() - 0.5]);
-        fe.push([next(), next(), next()]);
-    }
-    let run = |threads: usize| {
-        let mut ex = Exchange::default();
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| form_exchange(&mesh, &map, &k, &v, &fe, &mut ex)).unwrap();
-        ex
-    };
-    let (one, four) = (run(1), run(4));
-    assert!(one.ksl.iter().any(|x| *x > 0.0));
-    assert!(one.ksl == four.ksl && one.us == four.us && one.f_explicit == four.f_explicit, "the split changed the sums");
-}
-
 /// One context over `n` spheres at rest in cell 0, radius `r`, fluid density `rho`, eps 0.5.
 struct Scene {
     x: Vec<[f64; 3]>,
