@@ -560,8 +560,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Runs `work` (the command) with the coupler's own stages on one thread unless
-/// RAYON_NUM_THREADS says otherwise: in a coupled run the peers own the cores, and rayon's idle
+/// Runs `work` (the command) on one thread unless RAYON_NUM_THREADS says otherwise. A coupled
+/// run's coupling step has a pool of its own (`coupling.threads`, schedule/coupler_pool.rs: both
+/// cores of this machine while the serial codes sleep on their channels, with the other threads
+/// kept stealing until the step returns); the history below is of the whole command on rayon's
+/// global pool. In a coupled run the peers own the cores outside that step, and rayon's idle
 /// workers spinning after each parallel stage took them from LIGGGHTS (ErgunTestMPI serial, idle
 /// 2-core machine: 34.3-37.6 s wall with the default pool against 30.5-30.8 s with one thread;
 /// the coupling stage itself was no faster). Measured again 2026-12-23 with the void fraction
