@@ -61,15 +61,24 @@ impl CouplerPool {
                 for _ in 1..self.threads {
                     s.spawn(|_| keep_stealing(&done, me));
                 }
-                let r = f();
-                done.store(true, Ordering::Release);
-                r
+                // Set however `f` ends: a step that panics must not leave the others spinning
+                // and the scope waiting for them.
+                let _stop = SetOnDrop(&done);
+                f()
             })
         })
     }
 
     pub fn threads(&self) -> usize {
         self.threads
+    }
+}
+
+struct SetOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
     }
 }
 
@@ -84,5 +93,18 @@ fn keep_stealing(done: &AtomicBool, step: Option<usize>) {
         if rayon::yield_now() != Some(rayon::Yield::Executed) {
             std::hint::spin_loop();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_that_panics_ends_instead_of_hanging() {
+        let (pool, _) = CouplerPool::new(CouplerThreads::Count(2), &[1, 1], 2);
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pool.run(|| panic!("a bug in a stage"))));
+        assert!(caught.is_err(), "the panic reaches the caller");
+        assert_eq!(pool.run(|| rayon::join(|| 1, || 2)), (1, 2), "the pool still runs steps");
     }
 }
