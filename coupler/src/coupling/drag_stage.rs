@@ -9,9 +9,7 @@ use crate::drag::{DragInput, DragLaw};
 use crate::voidfraction::Spheres;
 use rayon::prelude::*;
 
-/// Below this many spheres per rayon task the split costs more than it saves (a drag law call
-/// is ~20-50 ns).
-pub(super) const PAR_MIN_SPHERES: usize = 2048;
+pub(super) use crate::voidfraction::PAR_MIN_SPHERES;
 
 /// What the drag stage reads, per sphere (all slices of the step's sphere count).
 pub(super) struct DragInputs<'a> {

@@ -242,8 +242,9 @@ pub fn sphere_volume(r: f64) -> f64 {
     4.0 / 3.0 * std::f64::consts::PI * r * r * r
 }
 
-/// Spheres per thread below which a split of a per-sphere loop costs more than it saves.
-const PAR_MIN_SPHERES: usize = 2048;
+/// Spheres per rayon task below which splitting a per-sphere loop costs more than it saves (a
+/// drag law call or a sphere's eps is ~20-50 ns); the coupling's per-sphere stages use it too.
+pub const PAR_MIN_SPHERES: usize = 2048;
 
 /// Turns a filled map into eps and per-sphere eps (the fluid's particle velocity Us is the
 /// drag-weighted one of the exchange stage).
