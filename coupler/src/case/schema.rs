@@ -454,11 +454,13 @@ impl CouplerThreads {
     pub fn resolve(self, ranks: &[usize], cores: usize) -> usize {
         match self {
             CouplerThreads::Count(n) => n,
-            CouplerThreads::Auto => {
-                let polling: usize = ranks.iter().map(|r| r.saturating_sub(1)).sum();
-                cores.saturating_sub(polling).max(1)
-            }
+            CouplerThreads::Auto => cores.saturating_sub(Self::polling(ranks)).max(1),
         }
+    }
+
+    /// The codes' ranks that poll in MPI during the coupling step: all but each code's first.
+    pub fn polling(ranks: &[usize]) -> usize {
+        ranks.iter().map(|r| r.saturating_sub(1)).sum()
     }
 }
 

@@ -20,30 +20,26 @@ impl CouplerPool {
     /// (the CLI then runs on rayon's global pool of that size).
     pub fn new(wanted: CouplerThreads, ranks: &[usize], cores: usize) -> (CouplerPool, String) {
         let from_env = std::env::var_os("RAYON_NUM_THREADS").is_some() && wanted == CouplerThreads::Auto;
-        let threads = match from_env {
-            true => rayon::current_num_threads(),
-            false => wanted.resolve(ranks, cores),
-        };
-        let why = match (wanted, from_env) {
-            (CouplerThreads::Count(_), _) => String::new(),
-            (CouplerThreads::Auto, true) => " (RAYON_NUM_THREADS)".to_string(),
+        let (threads, said) = match (wanted, from_env) {
+            (CouplerThreads::Count(n), _) => (n, format!("set: {n}")),
+            (CouplerThreads::Auto, true) => {
+                let n = rayon::current_num_threads();
+                (n, format!("\"auto\": {n} (RAYON_NUM_THREADS)"))
+            }
             (CouplerThreads::Auto, false) => {
-                let polling: usize = ranks.iter().map(|r| r.saturating_sub(1)).sum();
-                format!(" ({cores} cores, {polling} of the codes' ranks polling in MPI during the step)")
+                let n = wanted.resolve(ranks, cores);
+                (n, format!("\"auto\": {n} ({cores} cores, {} of the codes' ranks polling in MPI during the step)", CouplerThreads::polling(ranks)))
             }
         };
-        let word = match wanted {
-            CouplerThreads::Auto => "\"auto\"",
-            CouplerThreads::Count(_) => "set",
-        };
+        let note = format!("coupling.threads {said}");
         if threads == 1 && rayon::current_num_threads() == 1 {
-            return (CouplerPool { pool: None, threads }, format!("coupling.threads {word}: {threads}{why}"));
+            return (CouplerPool { pool: None, threads }, note);
         }
         match rayon::ThreadPoolBuilder::new().num_threads(threads).thread_name(|i| format!("tandem-coupling-{i}")).build() {
-            Ok(pool) => (CouplerPool { pool: Some(pool), threads }, format!("coupling.threads {word}: {threads}{why}")),
+            Ok(pool) => (CouplerPool { pool: Some(pool), threads }, note),
             Err(e) => {
                 let have = rayon::current_num_threads();
-                (CouplerPool { pool: None, threads: have }, format!("coupling.threads {word}: {threads}{why}, but no such pool could be built ({e}): {have}"))
+                (CouplerPool { pool: None, threads: have }, format!("{note}, but no such pool could be built ({e}): {have}"))
             }
         }
     }
